@@ -1,0 +1,22 @@
+# safeshed: the whole replication, from case data to the paper. `snakemake --cores 2`.
+from snakemake.utils import validate
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+RESULTS = config["results_dir"]
+LOGS = config["logs_dir"]
+CASE = f"{RESULTS}/case/{config['case']['name']}"
+
+
+include: "workflow/rules/case.smk"
+
+
+rule all:
+    input:
+        f"{CASE}.npz",
+        f"{CASE}_powerflow_buses.csv",
+        f"{CASE}_powerflow_generators.csv",

@@ -1,0 +1,171 @@
+"""Bad case input: each error names the file, line and field (or the buses) and writes nothing."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from safeshed.case.artifact import load_case
+from safeshed.case.build import build_case
+from safeshed.errors import InputError
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert old in text, f"fixture text {old!r} not in {path}"
+    path.write_text(text.replace(old, new, 1))
+
+
+def _outputs(tmp_path: Path) -> tuple[Path, Path, Path]:
+    out = tmp_path / "out"
+    return out / "case.npz", out / "buses.csv", out / "gens.csv"
+
+
+def _build(config: dict, tmp_path: Path):
+    return build_case(config, *_outputs(tmp_path), source="config.yaml")
+
+
+def _fails(config: dict, tmp_path: Path, pattern: str) -> InputError:
+    with pytest.raises(InputError) as caught:
+        _build(config, tmp_path)
+    assert re.search(pattern, str(caught.value)), str(caught.value)
+    out = tmp_path / "out"
+    assert not out.exists() or not any(out.iterdir()), "a failed build wrote files"
+    return caught.value
+
+
+def tables(config: dict) -> Path:
+    return Path(config["case"]["tables_dir"])
+
+
+def test_the_fixture_builds(case_config, tmp_path):
+    case = _build(case_config, tmp_path)
+    assert all(p.is_file() for p in _outputs(tmp_path))
+    assert load_case(_outputs(tmp_path)[0]).network.n_bus == case.network.n_bus == 43
+
+
+def test_missing_table(case_config, tmp_path):
+    (tables(case_config) / "lines.csv").unlink()
+    error = _fails(case_config, tmp_path, r"lines\.csv: table not found")
+    assert error.file.endswith("lines.csv")
+
+
+def test_non_numeric_cell(case_config, tmp_path):
+    _edit(tables(case_config) / "lines.csv", "1,2,1,0.00350", "1,2,1,zero")
+    _fails(case_config, tmp_path, r"lines\.csv, line 2, field 'r_pu', value 'zero': is not a valid float")
+
+
+def test_missing_column(case_config, tmp_path):
+    _edit(tables(case_config) / "buses.csv", "bus,base_kv,type", "bus,kv,type")
+    _fails(case_config, tmp_path, r"buses\.csv, line 1: header .* missing \['base_kv'\]")
+
+
+def test_short_row(case_config, tmp_path):
+    _edit(tables(case_config) / "loads.csv", "3,1,322.000,2.400", "3,1,322.000")
+    _fails(case_config, tmp_path, r"loads\.csv, line 2: has 3 cells, the header has 4")
+
+
+def test_branch_to_unknown_bus(case_config, tmp_path):
+    _edit(tables(case_config) / "lines.csv", "2,25,1,", "2,99,1,")
+    _fails(case_config, tmp_path, r"lines\.csv, line 5, field 'to_bus', value 99: refers to an unknown bus")
+
+
+def test_duplicate_bus(case_config, tmp_path):
+    _edit(tables(case_config) / "buses.csv", "\n5,345,", "\n4,345,")
+    _fails(case_config, tmp_path, r"buses\.csv, line 6, field 'bus', value 4: duplicate bus \(first at line 5\)")
+
+
+@pytest.mark.parametrize(
+    ("file", "old", "new", "pattern"),
+    [
+        ("system.yaml", "base_mva: 100.0", "base_mva: 0.0",
+         r"system\.yaml, field 'base_mva', value 0\.0: system: must be > 0"),
+        ("buses.csv", "\n1,345,", "\n1,-345,",
+         r"buses\.csv, line 2, field 'base_kv', value -345\.0: must be > 0"),
+        ("generators.csv", "250.000,1.04750,300.000", "250.000,1.04750,0",
+         r"generators\.csv, line 2, field 'mbase_mva', value 0\.0: must be > 0"),
+    ],
+)
+def test_non_positive_base(case_config, tmp_path, file, old, new, pattern):
+    _edit(tables(case_config) / file, old, new)
+    _fails(case_config, tmp_path, pattern)
+
+
+@pytest.mark.parametrize("share", [-0.1, 1.5])
+def test_motor_share_outside_unit_interval(case_config, tmp_path, share):
+    case_config["case"]["motor_share"] = share
+    _fails(case_config, tmp_path,
+           rf"config\.yaml, field 'case\.motor_share', value {share}: must lie in \[0\.0, 1\.0\]")
+
+
+def test_islanded_network(case_config, tmp_path):
+    # buses 12 and its two transformers: cutting both leaves bus 12 alone
+    path = tables(case_config) / "transformers.csv"
+    text = "".join(line for line in path.read_text().splitlines(keepends=True)
+                   if not line.startswith("12,"))
+    path.write_text(text)
+    _fails(case_config, tmp_path, r"the network is islanded: buses \[\[12\]\] are not connected "
+                                  r"to the swing bus 31")
+
+
+def test_power_flow_does_not_converge(case_config, tmp_path):
+    _edit(tables(case_config) / "loads.csv", "3,1,322.000", "3,1,32200.000")
+    case_config["case"]["power_flow"]["max_iterations"] = 15
+    _fails(case_config, tmp_path, r"did not converge in 15 Newton iterations .* worst buses")
+
+
+def test_unknown_load_centre_bus(case_config, tmp_path):
+    case_config["case"]["load_centre"]["buses"][0]["bus"] = 400
+    _fails(case_config, tmp_path,
+           r"field 'case\.load_centre\.buses\[0\]\.bus', value 400: is not a bus")
+
+
+def test_controlled_bus_without_load(case_config, tmp_path):
+    case_config["case"]["controlled_buses"] = [504, 5]
+    _fails(case_config, tmp_path, r"field 'case\.controlled_buses', value 5: has no load")
+
+
+def test_generator_at_pq_bus(case_config, tmp_path):
+    _edit(tables(case_config) / "generators.csv", "\n30,1,", "\n29,1,")
+    _fails(case_config, tmp_path, r"generators\.csv, line 2, field 'bus', value 29: generator at a PQ bus")
+
+
+def test_genrou_missing_parameter(case_config, tmp_path):
+    _edit(tables(case_config) / "machines.csv", "30,1,GENROU,3.797,", "30,1,GENROU,,")
+    _fails(case_config, tmp_path, r"machines\.csv, line 2, field 'td0p_s': is required by GENROU")
+
+
+def test_genrou_source_reactance_mismatch(case_config, tmp_path):
+    _edit(tables(case_config) / "generators.csv", "300.000,0.0,0.22400", "300.000,0.0,0.3")
+    _fails(case_config, tmp_path, r"machines\.csv, line 2, field 'xdpp_pu', value 0\.224: .*x_source_pu")
+
+
+def test_unknown_governor_model(case_config, tmp_path):
+    _edit(tables(case_config) / "governors.yaml", "model: GAST", "model: GASTX")
+    _fails(case_config, tmp_path, r"governors\.yaml, field 'model', value 'GASTX': governor record 1")
+
+
+def test_missing_motor_parameter(case_config, tmp_path):
+    _edit(tables(case_config) / "motor.yaml", "  tstall_s: 0.033\n", "")
+    _fails(case_config, tmp_path, r"motor\.yaml, field 'tstall_s': ACMTBLU1: missing")
+
+
+def test_failed_build_keeps_the_previous_artifact(case_config, tmp_path):
+    _build(case_config, tmp_path)
+    artifact = _outputs(tmp_path)[0]
+    before = artifact.read_bytes()
+    _edit(tables(case_config) / "lines.csv", "1,2,1,0.00350", "1,2,1,zero")
+    with pytest.raises(InputError):
+        _build(case_config, tmp_path)
+    assert artifact.read_bytes() == before
+    assert sorted(p.name for p in artifact.parent.iterdir()) == ["buses.csv", "case.npz",
+                                                                  "gens.csv"]
+
+
+def test_damaged_artifact(tmp_path):
+    path = tmp_path / "case.npz"
+    path.write_bytes(b"PK\x03\x04 not really a zip")
+    with pytest.raises(InputError, match=r"case\.npz: not a readable case artifact"):
+        load_case(path)

@@ -1,0 +1,41 @@
+"""The ``safeshed`` command line, run as a user runs it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from conftest import ROOT
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "safeshed.cli", *args], capture_output=True,
+                          text=True, cwd=ROOT)
+
+
+def test_help_lists_commands():
+    result = run("--help")
+    assert result.returncode == 0
+    assert "build-case" in result.stdout
+
+
+def test_build_case(tmp_path):
+    out = tmp_path / "case.npz"
+    result = run("build-case", "--config", "config/config.yaml", "--out", str(out),
+                 "--bus-report", str(tmp_path / "b.csv"), "--gen-report", str(tmp_path / "g.csv"))
+    assert result.returncode == 0, result.stderr
+    assert "43 buses" in result.stdout and out.is_file()
+    header, *rows = (tmp_path / "b.csv").read_text().splitlines()
+    assert header.startswith("bus,type,v_pu,angle_deg")
+    assert len(rows) == 43
+
+
+def test_bad_config_is_a_clear_error(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("case:\n  motor_share: 2.0\n")
+    result = run("build-case", "--config", "config/config.yaml", "--config", str(bad), "--out",
+                 str(tmp_path / "c.npz"), "--bus-report", str(tmp_path / "b.csv"),
+                 "--gen-report", str(tmp_path / "g.csv"))
+    assert result.returncode == 2
+    assert "field 'case.motor_share', value 2.0: must lie in [0.0, 1.0]" in result.stderr
+    assert not (tmp_path / "c.npz").exists()

@@ -1,0 +1,44 @@
+"""The Snakemake workflow resolves: config valid against the schema, the DAG complete."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.mark.parametrize("extra", [[], ["--configfile", "config/smoke.yaml"]])
+def test_dry_run(extra):
+    result = subprocess.run([*SNAKEMAKE, "--cores", "2", "-n", "--quiet", *extra],
+                            capture_output=True, text=True, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+
+
+def test_schema_rejects_an_unknown_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("case:\n  motor_shares: 0.4\n")
+    result = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "--configfile",
+                             str(bad)], capture_output=True, text=True, cwd=ROOT)
+    assert result.returncode != 0
+    assert "motor_shares" in result.stdout + result.stderr
+
+
+def test_readme_rule_graph_is_current():
+    result = subprocess.run([*SNAKEMAKE, "--rulegraph", "mermaid-js"], capture_output=True,
+                            text=True, cwd=ROOT, check=True)
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("```mermaid\n", 1)[1].split("```", 1)[0]
+    assert block.strip() == result.stdout.strip(), (
+        "README's rule graph is stale: paste `snakemake --rulegraph mermaid-js` into it")
+
+
+def test_readme_quickstart_is_the_documented_one():
+    readme = (ROOT / "README.md").read_text()
+    quickstart = readme.split("## Quickstart", 1)[1].split("```bash\n", 1)[1].split("```")[0]
+    assert quickstart.splitlines() == ['pip install -e ".[test]" && snakemake --cores 2',
+                                       "pytest"]

@@ -1,0 +1,26 @@
+# Stage 1: the case. Tables + FIDVR spec -> solved power flow -> case artifact + reports.
+
+CASE_TABLES = [
+    f"{config['case']['tables_dir']}/{name}"
+    for name in (
+        "system.yaml", "buses.csv", "lines.csv", "transformers.csv", "generators.csv",
+        "loads.csv", "machines.csv", "exciters.csv", "governors.yaml", "motor.yaml",
+    )
+]
+
+
+rule build_case:
+    input:
+        tables=CASE_TABLES,
+    output:
+        artifact=f"{CASE}.npz",
+        buses=f"{CASE}_powerflow_buses.csv",
+        generators=f"{CASE}_powerflow_generators.csv",
+    params:
+        config=config,
+    log:
+        f"{LOGS}/build_case.log",
+    benchmark:
+        f"{LOGS}/build_case.benchmark.tsv"
+    script:
+        "../scripts/build_case.py"
