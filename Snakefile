@@ -13,6 +13,7 @@ CASE = f"{RESULTS}/case/{config['case']['name']}"
 
 
 include: "workflow/rules/case.smk"
+include: "workflow/rules/simulate.smk"
 
 
 rule all:
@@ -20,3 +21,4 @@ rule all:
         f"{CASE}.npz",
         f"{CASE}_powerflow_buses.csv",
         f"{CASE}_powerflow_generators.csv",
+        no_control_targets(),

@@ -32,3 +32,53 @@ case:
   power_flow:
     tolerance_pu: 1.0e-10
     max_iterations: 30
+
+simulation:
+  # Fixed integration step (modified Euler); the paper's GridPACK used 5 ms.
+  step_s: 0.005
+  # Simulated time of a run from the flat start.
+  horizon_s: 10.0
+  # A/C motor models active at case.motor_buses; false runs their records as static loads.
+  motors: true
+  # ACMTBLU1 reactive base: 'a' (WECC/PowerWorld, CompPF holds at 1 pu) or 'b' (GridPACK).
+  q0_rule: a
+  # Give a restarted motor part B its own stall timer (GridPACK and InterPSS do not).
+  b_restall: false
+  # Static loads: shares of P and Q that are constant current and constant power; the rest
+  # is constant impedance (the default: all constant impedance).
+  static_load:
+    p_current: 0.0
+    p_power: 0.0
+    q_current: 0.0
+    q_power: 0.0
+    # Constant-power parts become constant impedance below this voltage (PSS/E's PQBRAK).
+    power_to_impedance_below_pu: 0.7
+  # Three-phase bus fault: applied at start_s, self-cleared after the task's duration.
+  # r_pu + j x_pu is the fault impedance (system pu); 1e-6 pu is a bolted fault.
+  fault:
+    start_s: 1.0
+    r_pu: 0.0
+    x_pu: 1.0e-6
+  # Newton solution of the network with the nonlinear (motor) injections.
+  network:
+    tolerance_pu: 1.0e-8
+    max_iterations: 20
+  # A run is flagged as out of step once the rotor-angle spread exceeds this; with
+  # stop: true it also ends there (status "lost synchronism").
+  loss_of_synchronism:
+    angle_spread_deg: 180.0
+    stop: false
+
+# The transient voltage recovery criterion (paper, Fig. 1): after fault clearing, observed
+# voltages must stay at or above min_v_pu[k] from after_clearing_s[k] on (k = 0 from clearing).
+envelope:
+  after_clearing_s: [0.0, 0.33, 0.5, 1.5]
+  min_v_pu: [0.7, 0.8, 0.9, 0.95]
+
+# Faults whose no-control trajectories the workflow writes (results/no_control/).
+no_control_faults:
+  - {bus: 4, duration_s: 0.15}
+  - {bus: 4, duration_s: 0.28}
+  - {bus: 7, duration_s: 0.15}
+  - {bus: 15, duration_s: 0.15}
+  - {bus: 21, duration_s: 0.15}

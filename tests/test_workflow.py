@@ -33,7 +33,11 @@ def test_readme_rule_graph_is_current():
                             text=True, cwd=ROOT, check=True)
     readme = (ROOT / "README.md").read_text()
     block = readme.split("```mermaid\n", 1)[1].split("```", 1)[0]
-    assert block.strip() == result.stdout.strip(), (
+
+    def graph(text):  # nodes and edges; the style lines carry only colours
+        return [line.strip() for line in text.splitlines() if "[" in line or "-->" in line]
+
+    assert graph(block) == graph(result.stdout), (
         "README's rule graph is stale: paste `snakemake --rulegraph mermaid-js` into it")
 
 

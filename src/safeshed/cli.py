@@ -22,6 +22,32 @@ def _build_case(args: argparse.Namespace) -> None:
           f"wrote {args.out}")
 
 
+def _simulate(args: argparse.Namespace) -> None:
+    from safeshed.case.build import make_case
+    from safeshed.sim.report import Envelope, format_summary
+    from safeshed.sim.run import simulate_to_files
+    from safeshed.sim.settings import parse_settings
+    from safeshed.sim.simulator import Fault
+
+    config = load_config(args.config)
+    source = " + ".join(map(str, args.config))
+    changes = {"motors": not args.no_motors}
+    for key, value in (("step_s", args.step), ("horizon_s", args.horizon),
+                       ("fault_x_pu", args.fault_x), ("fault_r_pu", args.fault_r),
+                       ("fault_start_s", args.fault_start)):
+        if value is not None:
+            changes[key] = value
+    settings = parse_settings(config, source).with_(**changes)
+    fault = (None if args.fault_bus is None
+             else Fault(args.fault_bus, args.duration, settings.fault_start_s))
+    summary = simulate_to_files(make_case(config, source), settings,
+                                Envelope.from_config(config, source), fault, args.out,
+                                args.summary_json)
+    if args.summary:
+        print(format_summary(summary))
+    print(f"wrote {args.out}: {summary['steps_taken']} steps, status {summary['status']}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="safeshed",
@@ -30,14 +56,32 @@ def main(argv: list[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build-case", help="build the case artifact and power-flow report")
-    build.add_argument("--config", type=Path, action="append", required=True,
-                       help="configuration YAML (repeat to override: later files win)")
+    build.add_argument("--config", type=Path, action="append", default=None,
+                       help="configuration YAML (default config/config.yaml; repeat to override)")
     build.add_argument("--out", type=Path, required=True, help="case artifact (.npz)")
     build.add_argument("--bus-report", type=Path, required=True, help="bus power-flow CSV")
     build.add_argument("--gen-report", type=Path, required=True, help="generator CSV")
     build.set_defaults(run=_build_case)
 
+    sim = commands.add_parser("simulate", help="simulate one fault without control")
+    sim.add_argument("--config", type=Path, action="append", default=None,
+                     help="configuration YAML (default config/config.yaml; repeat to override)")
+    sim.add_argument("--fault-bus", type=int, help="faulted bus (omit for no fault)")
+    sim.add_argument("--duration", type=float, default=0.0, help="fault duration, s")
+    sim.add_argument("--fault-start", type=float, help="fault start, s (default from config)")
+    sim.add_argument("--fault-x", type=float, help="fault reactance, pu (default from config)")
+    sim.add_argument("--fault-r", type=float, help="fault resistance, pu (default from config)")
+    sim.add_argument("--step", type=float, help="integration step, s (default from config)")
+    sim.add_argument("--horizon", type=float, help="simulated time, s (default from config)")
+    sim.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
+    sim.add_argument("--out", type=Path, required=True, help="trajectory CSV")
+    sim.add_argument("--summary", action="store_true", help="print recovery figures")
+    sim.add_argument("--summary-json", type=Path, help="write recovery figures as JSON")
+    sim.set_defaults(run=_simulate)
+
     args = parser.parse_args(argv)
+    if getattr(args, "config", None) is None:
+        args.config = [Path("config/config.yaml")]
     try:
         args.run(args)
     except InputError as exc:

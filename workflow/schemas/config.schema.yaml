@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Configuration of the safeshed workflow (config/config.yaml; see config/README.md).
 type: object
 additionalProperties: false
-required: [results_dir, logs_dir, case]
+required: [results_dir, logs_dir, case, simulation, envelope, no_control_faults]
 properties:
   results_dir:
     type: string
@@ -63,3 +63,62 @@ properties:
         properties:
           tolerance_pu: {type: number, exclusiveMinimum: 0}
           max_iterations: {type: integer, minimum: 1}
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [step_s, horizon_s, motors, q0_rule, b_restall, static_load, fault, network,
+               loss_of_synchronism]
+    properties:
+      step_s: {type: number, exclusiveMinimum: 0}
+      horizon_s: {type: number, exclusiveMinimum: 0}
+      motors: {type: boolean}
+      q0_rule: {enum: [a, b]}
+      b_restall: {type: boolean}
+      static_load:
+        type: object
+        additionalProperties: false
+        required: [p_current, p_power, q_current, q_power, power_to_impedance_below_pu]
+        properties:
+          p_current: &share {type: number, minimum: 0, maximum: 1}
+          p_power: *share
+          q_current: *share
+          q_power: *share
+          power_to_impedance_below_pu: {type: number, exclusiveMinimum: 0}
+      fault:
+        type: object
+        additionalProperties: false
+        required: [start_s, r_pu, x_pu]
+        properties:
+          start_s: {type: number, minimum: 0}
+          r_pu: {type: number, minimum: 0}
+          x_pu: {type: number, minimum: 0}
+      network:
+        type: object
+        additionalProperties: false
+        required: [tolerance_pu, max_iterations]
+        properties:
+          tolerance_pu: {type: number, exclusiveMinimum: 0}
+          max_iterations: {type: integer, minimum: 1}
+      loss_of_synchronism:
+        type: object
+        additionalProperties: false
+        required: [angle_spread_deg, stop]
+        properties:
+          angle_spread_deg: {type: number, exclusiveMinimum: 0}
+          stop: {type: boolean}
+  envelope:
+    type: object
+    additionalProperties: false
+    required: [after_clearing_s, min_v_pu]
+    properties:
+      after_clearing_s: {type: array, minItems: 1, items: {type: number, minimum: 0}}
+      min_v_pu: {type: array, minItems: 1, items: {type: number, minimum: 0}}
+  no_control_faults:
+    type: array
+    items:
+      type: object
+      additionalProperties: false
+      required: [bus, duration_s]
+      properties:
+        bus: {type: integer, minimum: 1}
+        duration_s: {type: number, minimum: 0}

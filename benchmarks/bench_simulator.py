@@ -1,0 +1,90 @@
+"""Wall time and memory of one 10-s episode of the simulator (bus-4 fault, motors on, 5 ms).
+
+Run: python benchmarks/bench_simulator.py [--runs 20]
+Prints the median wall time of an episode driven as the environment drives it (100 control
+steps of 20 integration steps, observations every 4 steps), the same with full trajectory
+recording, and peak memory. ANDES, when installed, runs the same scenario for comparison.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import statistics
+import time
+
+import numpy as np
+
+from safeshed.case.build import make_case
+from safeshed.config import load_config
+from safeshed.sim.settings import parse_settings
+from safeshed.sim.simulator import Fault, Simulator
+
+
+def median_s(fn, runs: int) -> float:
+    fn()  # warm-up: compilation and caches
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=20)
+    args = parser.parse_args()
+    config = load_config(["config/config.yaml"])
+    settings = parse_settings(config)
+    sim = Simulator(make_case(config), settings)
+    fault = Fault(4, 0.15, settings.fault_start_s)
+    per_control = int(round(0.1 / settings.step_s))
+    per_sample = int(round(0.02 / settings.step_s))
+    n_control = int(round(settings.horizon_s / 0.1))
+
+    def episode() -> None:
+        sim.reset(fault)
+        for _ in range(n_control):
+            sim.advance(per_control, per_sample)
+
+    def trajectory() -> None:
+        sim.simulate(fault)
+
+    t_episode = median_s(episode, args.runs)
+    t_trajectory = median_s(trajectory, args.runs)
+    peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"episode (environment path), median of {args.runs}: {t_episode * 1e3:.1f} ms "
+          f"({t_episode / (n_control * per_control) * 1e6:.1f} us per 5-ms step)")
+    print(f"simulate() with full trajectories, median of {args.runs}: {t_trajectory * 1e3:.1f} ms")
+    print(f"peak resident memory of this process: {peak_mib:.0f} MiB")
+    print("target: <= 5 ms per episode (aim 2 ms)")
+    try:
+        import andes  # noqa: F401
+    except ImportError:
+        print("ANDES not installed: no side-by-side run (pip install -e '.[peer]')")
+        return
+    import tempfile
+    from pathlib import Path
+
+    from safeshed.export.andes_run import run_andes
+    from safeshed.export.psse import write_dyr, write_raw
+
+    with tempfile.TemporaryDirectory() as folder:
+        raw, dyr = Path(folder) / "case.raw", Path(folder) / "case.dyr"
+        write_raw(sim.case, raw, motors_as_static=True)
+        write_dyr(sim.case, dyr, motors_as_static=True)
+        start = time.perf_counter()
+        run_andes(raw, dyr, fault_bus=fault.bus, fault_start_s=fault.start_s,
+                  fault_duration_s=fault.duration_s, fault_x_pu=1e-4,
+                  horizon_s=settings.horizon_s, step_s=settings.step_s)
+        t_andes = time.perf_counter() - start
+    sim_static = Simulator(sim.case, settings.with_(motors=False, fault_x_pu=1e-4))
+    t_static = median_s(lambda: sim_static.simulate(fault), args.runs)
+    print(f"ANDES, one run, motors as static loads, fault x = 1e-4 pu: {t_andes * 1e3:.0f} ms; "
+          f"safeshed on the same scenario: {t_static * 1e3:.1f} ms "
+          f"(ANDES / safeshed = {t_andes / t_static:.0f})")
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()

@@ -1,0 +1,595 @@
+"""The compiled core of the simulator: network solution, modified-Euler step, events.
+
+Everything the stepping loop touches lives in one ``Model`` namedtuple of arrays (built by
+``safeshed.sim.assemble``), so the loop is Numba code end to end.
+
+Network. The network matrix Y holds the branches, each machine's Norton admittance, the
+constant-impedance part of every static load and each A/C motor's anchor admittance (and,
+during a fault, the fault admittance). Its inverse Z is kept for the present topology:
+fault application and load shedding are exact rank-one (Sherman-Morrison) updates of Z, and
+fault clearing inverts Y again. Injections are nonzero only at machine buses (Norton
+currents) and at "nonlinear" buses (motor records, non-impedance static loads), so
+``V = Z I`` is evaluated with the few nonzero columns, and a small Newton iteration on the
+nonlinear buses makes their currents consistent with their voltages. This is the full
+network solution (every bus voltage), not an approximation of it.
+
+Time integration. Modified Euler (Heun), explicit, with a network solution at each stage,
+as PSS/E-style tools do (models.md section 8). Motor regions and flags are frozen during a
+step and updated after it; a change of them is followed by a new network solution at the
+same states.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+from safeshed.sim import acmotor as am
+from safeshed.sim import exciters as ex
+from safeshed.sim import governors as gv
+from safeshed.sim import machines as mc
+
+# Status codes (Model.status[ST_CODE]).
+OK = 0
+DIVERGED = 1  # a state or voltage became NaN or infinite
+NETWORK_FAILED = 2  # the nonlinear network solution did not converge
+LOST_SYNCHRONISM = 3  # rotor-angle spread beyond the threshold, with stop_on_loss_of_sync
+STATUS_NAMES = {OK: "ok", DIVERGED: "diverged", NETWORK_FAILED: "network solution failed",
+                LOST_SYNCHRONISM: "lost synchronism"}
+
+# Model.status entries.
+ST_CODE = 0
+ST_STEP = 1  # steps taken since reset
+ST_SYNC_LOST_STEP = 2  # first step at which the angle spread passed the threshold, -1 if never
+ST_NET_ITER_MAX = 3  # most Newton iterations one network solution took
+ST_LEN = 4
+
+# Model.offsets: where each model's states sit in the flat state vector x.
+OFF_GR, OFF_GC, OFF_EX, OFF_TG, OFF_G1, OFF_GA, OFF_SG, OFF_MO, OFF_END = range(9)
+
+Model = namedtuple(
+    "Model",
+    [
+        # constants
+        "h_s", "omega_b", "base_mva", "net_tol_pu", "net_max_iter", "sync_limit_rad",
+        "stop_on_sync_loss", "y_base", "offsets",
+        "gr_p", "gr_bus", "gr_efd0", "gr_pm0", "gr_has_gov",
+        "gc_p", "gc_bus", "gc_pm0",
+        "ex_p", "ex_gen", "ex_vref",
+        "tg_p", "tg_gen", "tg_pref", "g1_p", "g1_gen", "g1_pref",
+        "ga_p", "ga_gen", "ga_pref", "sg_p", "sg_gen", "sg_pref",
+        "nl_bus", "ports",
+        "mo_cst", "mo_slot", "mo_ctrl",
+        "zs_slot", "zs_ctrl", "zs_s0", "zs_v0", "zs_frac", "zs_vbreak",
+        "ctrl_bus", "ctrl_y_static", "ctrl_p_mw",
+        # state (mutated in place)
+        "x", "mo_state", "v", "z", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
+        "status",
+        # work arrays
+        "x_n", "k1", "k2", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm", "dw_buf", "out_buf",
+        "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
+    ],
+)
+
+# Model.fault entries (complex array): admittance, bus index, on flag.
+FAULT_Y, FAULT_BUS, FAULT_ON = 0, 1, 2
+
+# zs_frac columns: shares of P and Q that are constant current and constant power.
+ZS_P_I, ZS_P_P, ZS_Q_I, ZS_Q_P = 0, 1, 2, 3
+
+
+# ---- views of the flat state vector ---------------------------------------------------------
+@njit(cache=True)
+def _view(x, m, which, n_states):
+    start = m.offsets[which]
+    stop = m.offsets[which + 1]
+    return x[start:stop].reshape((stop - start) // n_states, n_states)
+
+
+# ---- network ------------------------------------------------------------------------------
+@njit(cache=True)
+def rank_one_update(z, k, dy):
+    """Z <- (Y + dy e_k e_k^T)^-1 for Z = Y^-1 and symmetric Y (Sherman-Morrison)."""
+    if dy == 0.0:
+        return
+    n = z.shape[0]
+    scale = dy / (1.0 + dy * z[k, k])
+    col = z[:, k].copy()
+    for i in range(n):
+        ci = col[i] * scale
+        if ci != 0.0:
+            for j in range(n):
+                z[i, j] -= ci * col[j]
+
+
+@njit(cache=True)
+def refactor(m):
+    """Z from Y: after fault clearing, where a rank-one removal of a bolted fault is ill-posed."""
+    y = m.y_base.copy()
+    for i in range(y.shape[0]):
+        y[i, i] += m.y_delta[i]
+    m.z[:, :] = np.linalg.inv(y)
+
+
+@njit(cache=True)
+def _solve_real(a, b, n):
+    """Solve a[:n, :n] x = b[:n] in place (b becomes x), Gaussian elimination, partial pivoting."""
+    for col in range(n):
+        piv = col
+        best = abs(a[col, col])
+        for r in range(col + 1, n):
+            if abs(a[r, col]) > best:
+                best = abs(a[r, col])
+                piv = r
+        if best == 0.0:
+            return False
+        if piv != col:
+            for c in range(n):
+                a[col, c], a[piv, c] = a[piv, c], a[col, c]
+            b[col], b[piv] = b[piv], b[col]
+        for r in range(col + 1, n):
+            f = a[r, col] / a[col, col]
+            if f != 0.0:
+                for c in range(col, n):
+                    a[r, c] -= f * a[col, c]
+                b[r] -= f * b[col]
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for c in range(r + 1, n):
+            s -= a[r, c] * b[c]
+        b[r] = s / a[r, r]
+    return True
+
+
+@njit(cache=True)
+def _zs_current(v, s0, v0, frac, vbreak):
+    """Current and (dI/dVr, dI/dVi) of the non-impedance part of a static load record.
+
+    Constant-current parts scale with |V|/V0; constant-power parts become constant
+    impedance below ``vbreak`` (as PSS/E's PQBRAK does) so a deep fault does not ask them
+    for infinite current.
+    """
+    vm = abs(v)
+    g = 1.0 if vm >= vbreak else (vm / vbreak) ** 2
+    dg = 0.0 if vm >= vbreak else 2.0 * vm / vbreak**2
+    p = s0.real * (frac[ZS_P_I] * vm / v0 + frac[ZS_P_P] * g)
+    q = s0.imag * (frac[ZS_Q_I] * vm / v0 + frac[ZS_Q_P] * g)
+    dp = s0.real * (frac[ZS_P_I] / v0 + frac[ZS_P_P] * dg)
+    dq = s0.imag * (frac[ZS_Q_I] / v0 + frac[ZS_Q_P] * dg)
+    y = complex(p, -q) / vm**2
+    dy = complex(dp, -dq) / vm**2 - 2.0 * y / vm
+    return y * v, y + v * dy * (v.real / vm), 1j * y + v * dy * (v.imag / vm)
+
+
+@njit(cache=True)
+def _nonlinear_injections(m, mo_x, nl_v, with_jacobian):
+    """Injections J (into the network) at the nonlinear buses and, optionally, dJ/dV blocks."""
+    n_nl = m.nl_bus.shape[0]
+    for s in range(n_nl):
+        m.nl_j[s] = 0.0
+    if with_jacobian:
+        m.nl_jac[:, :, :] = 0.0
+    for r in range(m.mo_cst.shape[0]):
+        s = m.mo_slot[r]
+        v = nl_v[s]
+        fdev = mo_x[r, am.S_FM] - 1.0
+        ya = complex(m.mo_cst[r, am.C_YA_RE], m.mo_cst[r, am.C_YA_IM])
+        m.nl_j[s] += ya * v - am.acmotor_current(v, m.mo_cst[r], m.mo_state[r], fdev)
+        if with_jacobian:
+            d_rr, d_ri, d_ir, d_ii = am.acmotor_current_jacobian(v, m.mo_cst[r], m.mo_state[r],
+                                                                 fdev)
+            m.nl_jac[s, 0, 0] += ya.real - d_rr
+            m.nl_jac[s, 0, 1] += -ya.imag - d_ri
+            m.nl_jac[s, 1, 0] += ya.imag - d_ir
+            m.nl_jac[s, 1, 1] += ya.real - d_ii
+    for r in range(m.zs_slot.shape[0]):
+        s = m.zs_slot[r]
+        fon = 1.0 if m.zs_ctrl[r] < 0 else m.ctrl_fon[m.zs_ctrl[r]]
+        cur, d_vr, d_vi = _zs_current(nl_v[s], m.zs_s0[r], m.zs_v0[r], m.zs_frac[r],
+                                      m.zs_vbreak)
+        m.nl_j[s] -= fon * cur
+        if with_jacobian:
+            m.nl_jac[s, 0, 0] -= fon * d_vr.real
+            m.nl_jac[s, 0, 1] -= fon * d_vi.real
+            m.nl_jac[s, 1, 0] -= fon * d_vr.imag
+            m.nl_jac[s, 1, 1] -= fon * d_vi.imag
+
+
+@njit(cache=True)
+def _residual(m, v_lin, nl_v):
+    """Newton residual at nl_v into m.nl_rhs (negated); returns its largest magnitude."""
+    z = m.z
+    n_nl = m.nl_bus.shape[0]
+    worst = 0.0
+    for s in range(n_nl):
+        zsum = 0.0j
+        for t in range(n_nl):
+            zsum += z[m.nl_bus[s], m.nl_bus[t]] * m.nl_j[t]
+        g = nl_v[s] - v_lin[s] - zsum
+        m.nl_rhs[2 * s] = -g.real
+        m.nl_rhs[2 * s + 1] = -g.imag
+        worst = max(worst, abs(g))
+    return worst
+
+
+@njit(cache=True)
+def _newton_matrix(m):
+    """I - Z_nn dJ/dV in real 2x2 blocks, into m.nl_a."""
+    z = m.z
+    a = m.nl_a
+    n_nl = m.nl_bus.shape[0]
+    a[:, :] = 0.0
+    for s in range(n_nl):
+        a[2 * s, 2 * s] = 1.0
+        a[2 * s + 1, 2 * s + 1] = 1.0
+        for t in range(n_nl):
+            zc = z[m.nl_bus[s], m.nl_bus[t]]
+            jr = m.nl_jac[t]
+            a[2 * s, 2 * t] -= zc.real * jr[0, 0] - zc.imag * jr[1, 0]
+            a[2 * s, 2 * t + 1] -= zc.real * jr[0, 1] - zc.imag * jr[1, 1]
+            a[2 * s + 1, 2 * t] -= zc.imag * jr[0, 0] + zc.real * jr[1, 0]
+            a[2 * s + 1, 2 * t + 1] -= zc.imag * jr[0, 1] + zc.real * jr[1, 1]
+
+
+@njit(cache=True)
+def solve_network(m, x):
+    """Voltages of the port buses (machines and nonlinear loads) for states x, into m.v.
+
+    The other buses' voltages follow from the same injections (``all_voltages``); only the
+    ports are needed to advance the states. Returns False when the Newton iteration fails.
+    """
+    gr = _view(x, m, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(x, m, OFF_GC, mc.GENCLS_N_STATES)
+    mo_x = _view(x, m, OFF_MO, am.N_CONT)
+    mc.genrou_norton(gr, m.gr_p, m.base_mva, m.i_gr)
+    mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
+    z = m.z
+    v = m.v
+    ports = m.ports
+    for q in range(ports.shape[0]):
+        i = ports[q]
+        acc = 0.0j
+        for g in range(m.gr_bus.shape[0]):
+            acc += z[i, m.gr_bus[g]] * m.i_gr[g]
+        for g in range(m.gc_bus.shape[0]):
+            acc += z[i, m.gc_bus[g]] * m.i_gc[g]
+        v[i] = acc
+    n_nl = m.nl_bus.shape[0]
+    if n_nl == 0:
+        return True
+    # Newton on G(V) = V - V_lin - Z_nn J(V) = 0 at the nonlinear buses, started from the
+    # previous solution's injections (one fixed-point step), which is close within a step.
+    v_lin = m.nl_vlin
+    nl_v = m.nl_v
+    for s in range(n_nl):
+        v_lin[s] = v[m.nl_bus[s]]
+    for s in range(n_nl):
+        acc = v_lin[s]
+        for t in range(n_nl):
+            acc += z[m.nl_bus[s], m.nl_bus[t]] * m.nl_j[t]
+        nl_v[s] = acc
+    converged = False
+    for iteration in range(m.net_max_iter + 1):
+        _nonlinear_injections(m, mo_x, nl_v, False)
+        if _residual(m, v_lin, nl_v) < m.net_tol_pu:
+            converged = True
+            m.status[ST_NET_ITER_MAX] = max(m.status[ST_NET_ITER_MAX], iteration)
+            break
+        if iteration == m.net_max_iter:
+            break
+        _nonlinear_injections(m, mo_x, nl_v, True)
+        _newton_matrix(m)
+        if not _solve_real(m.nl_a, m.nl_rhs, 2 * n_nl):
+            return False
+        for s in range(n_nl):
+            nl_v[s] += complex(m.nl_rhs[2 * s], m.nl_rhs[2 * s + 1])
+    if not converged:
+        return False
+    # nl_j is that of the converged nl_v
+    for q in range(ports.shape[0]):
+        i = ports[q]
+        acc = 0.0j
+        for t in range(n_nl):
+            acc += z[i, m.nl_bus[t]] * m.nl_j[t]
+        v[i] += acc
+    return True
+
+
+@njit(cache=True)
+def all_voltages(m):
+    """Every bus voltage from the injections of the last network solution, into m.v."""
+    z = m.z
+    v = m.v
+    for i in range(v.shape[0]):
+        acc = 0.0j
+        for g in range(m.gr_bus.shape[0]):
+            acc += z[i, m.gr_bus[g]] * m.i_gr[g]
+        for g in range(m.gc_bus.shape[0]):
+            acc += z[i, m.gc_bus[g]] * m.i_gc[g]
+        for t in range(m.nl_bus.shape[0]):
+            acc += z[i, m.nl_bus[t]] * m.nl_j[t]
+        v[i] = acc
+
+
+# ---- differential equations ---------------------------------------------------------------
+@njit(cache=True)
+def _gather_dw(gr, gen, dw):
+    for k in range(gen.shape[0]):
+        dw[k] = gr[gen[k], mc.GENROU_DW_PU]
+
+
+@njit(cache=True)
+def _controls_outputs(m, gr, x):
+    """Field voltage and mechanical power of every GENROU from its exciter and governor."""
+    for g in range(gr.shape[0]):
+        m.efd[g] = m.gr_efd0[g]
+        m.pm[g] = m.gr_pm0[g]
+    x_ex = _view(x, m, OFF_EX, ex.IEEET1_N_STATES)
+    for e in range(x_ex.shape[0]):
+        m.efd[m.ex_gen[e]] = x_ex[e, ex.IEEET1_EFD_PU]
+    # one block per governor model: kernels passed as arguments would be called indirectly
+    out = m.out_buf
+    n = m.tg_gen.shape[0]
+    _gather_dw(gr, m.tg_gen, m.dw_buf)
+    gv.tgov1_pm(_view(x, m, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, m.dw_buf[:n], m.tg_pref, out[:n])
+    for k in range(n):
+        m.pm[m.tg_gen[k]] = out[k]
+    n = m.g1_gen.shape[0]
+    _gather_dw(gr, m.g1_gen, m.dw_buf)
+    gv.ieeeg1_pm(_view(x, m, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, m.dw_buf[:n], m.g1_pref,
+                 out[:n])
+    for k in range(n):
+        m.pm[m.g1_gen[k]] = out[k]
+    n = m.ga_gen.shape[0]
+    _gather_dw(gr, m.ga_gen, m.dw_buf)
+    gv.gast_pm(_view(x, m, OFF_GA, gv.GAST_N_STATES), m.ga_p, m.dw_buf[:n], m.ga_pref, out[:n])
+    for k in range(n):
+        m.pm[m.ga_gen[k]] = out[k]
+    n = m.sg_gen.shape[0]
+    _gather_dw(gr, m.sg_gen, m.dw_buf)
+    gv.ieesgo_pm(_view(x, m, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, m.dw_buf[:n], m.sg_pref,
+                 out[:n])
+    for k in range(n):
+        m.pm[m.sg_gen[k]] = out[k]
+
+
+@njit(cache=True)
+def derivatives(m, x, dx):
+    """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
+    gr = _view(x, m, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(x, m, OFF_GC, mc.GENCLS_N_STATES)
+    for g in range(gr.shape[0]):
+        m.v_gr[g] = m.v[m.gr_bus[g]]
+    for g in range(gc.shape[0]):
+        m.v_gc[g] = m.v[m.gc_bus[g]]
+    _controls_outputs(m, gr, x)
+    mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
+                          _view(dx, m, OFF_GR, mc.GENROU_N_STATES))
+    mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva,
+                          _view(dx, m, OFF_GC, mc.GENCLS_N_STATES))
+    x_ex = _view(x, m, OFF_EX, ex.IEEET1_N_STATES)
+    n_ex = x_ex.shape[0]
+    if n_ex:
+        vt = m.vt_buf[:n_ex]
+        for e in range(n_ex):
+            vt[e] = abs(m.v_gr[m.ex_gen[e]])
+        ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref,
+                              _view(dx, m, OFF_EX, ex.IEEET1_N_STATES))
+    dw = m.dw_buf
+    n = m.tg_gen.shape[0]
+    _gather_dw(gr, m.tg_gen, dw)
+    gv.tgov1_derivatives(_view(x, m, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, dw[:n], m.tg_pref,
+                         _view(dx, m, OFF_TG, gv.TGOV1_N_STATES))
+    n = m.g1_gen.shape[0]
+    _gather_dw(gr, m.g1_gen, dw)
+    gv.ieeeg1_derivatives(_view(x, m, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, dw[:n], m.g1_pref,
+                          _view(dx, m, OFF_G1, gv.IEEEG1_N_STATES))
+    n = m.ga_gen.shape[0]
+    _gather_dw(gr, m.ga_gen, dw)
+    gv.gast_derivatives(_view(x, m, OFF_GA, gv.GAST_N_STATES), m.ga_p, dw[:n], m.ga_pref,
+                        _view(dx, m, OFF_GA, gv.GAST_N_STATES))
+    n = m.sg_gen.shape[0]
+    _gather_dw(gr, m.sg_gen, dw)
+    gv.ieesgo_derivatives(_view(x, m, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, dw[:n], m.sg_pref,
+                          _view(dx, m, OFF_SG, gv.IEESGO_N_STATES))
+    mo_x = _view(x, m, OFF_MO, am.N_CONT)
+    mo_dx = _view(dx, m, OFF_MO, am.N_CONT)
+    for r in range(mo_x.shape[0]):
+        # the motor kernels read their continuous states from the state row
+        for k in range(am.N_CONT):
+            m.mo_state[r, k] = mo_x[r, k]
+        slot = m.mo_slot[r]
+        am.acmotor_derivatives(abs(m.v[m.nl_bus[slot]]), m.mo_cst[r], m.mo_state[r],
+                               m.f_bus[slot], mo_dx[r])
+
+
+@njit(cache=True)
+def clip_states(m, x):
+    """Hold limited states inside their limits after an explicit stage (non-windup)."""
+    ex.ieeet1_clip_states(_view(x, m, OFF_EX, ex.IEEET1_N_STATES), m.ex_p)
+    gv.tgov1_clip_states(_view(x, m, OFF_TG, gv.TGOV1_N_STATES), m.tg_p)
+    gv.ieeeg1_clip_states(_view(x, m, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p)
+    gv.gast_clip_states(_view(x, m, OFF_GA, gv.GAST_N_STATES), m.ga_p)
+
+
+# ---- one step, events, shedding ------------------------------------------------------------
+@njit(cache=True)
+def _finite(m):
+    for i in range(m.x.shape[0]):
+        if not math.isfinite(m.x[i]):
+            return False
+    for q in range(m.ports.shape[0]):
+        vq = m.v[m.ports[q]]
+        if not (math.isfinite(vq.real) and math.isfinite(vq.imag)):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _angle_spread(m):
+    gr = _view(m.x, m, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(m.x, m, OFF_GC, mc.GENCLS_N_STATES)
+    lo = math.inf
+    hi = -math.inf
+    for g in range(gr.shape[0]):
+        lo = min(lo, gr[g, mc.GENROU_DELTA_RAD])
+        hi = max(hi, gr[g, mc.GENROU_DELTA_RAD])
+    for g in range(gc.shape[0]):
+        lo = min(lo, gc[g, mc.GENCLS_DELTA_RAD])
+        hi = max(hi, gc[g, mc.GENCLS_DELTA_RAD])
+    return hi - lo
+
+
+@njit(cache=True)
+def _fail(m, code):
+    m.status[ST_CODE] = code
+    return False
+
+
+@njit(cache=True)
+def resolve(m):
+    """Network solution at the present states (t+ after an event); False on failure."""
+    if not solve_network(m, m.x):
+        return _fail(m, NETWORK_FAILED)
+    if not _finite(m):
+        return _fail(m, DIVERGED)
+    return True
+
+
+@njit(cache=True)
+def step(m):
+    """Advance states and voltages by one step h; False when the run must stop."""
+    h = m.h_s
+    x = m.x
+    m.x_n[:] = x
+    derivatives(m, x, m.k1)
+    for i in range(x.shape[0]):
+        x[i] = m.x_n[i] + h * m.k1[i]
+    clip_states(m, x)
+    if not solve_network(m, x):
+        return _fail(m, NETWORK_FAILED)
+    derivatives(m, x, m.k2)
+    for i in range(x.shape[0]):
+        x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.k2[i])
+    clip_states(m, x)
+    if not solve_network(m, x):
+        return _fail(m, NETWORK_FAILED)
+    if not _finite(m):
+        return _fail(m, DIVERGED)
+    m.status[ST_STEP] += 1
+    # post-step: bus frequencies from the angle change, then the motors' discrete logic
+    mo_x = _view(x, m, OFF_MO, am.N_CONT)
+    for s in range(m.nl_bus.shape[0]):
+        theta = math.atan2(m.v[m.nl_bus[s]].imag, m.v[m.nl_bus[s]].real)
+        d = theta - m.theta_prev[s]
+        d = (d + math.pi) % (2.0 * math.pi) - math.pi
+        m.f_bus[s] = 1.0 + d / (m.omega_b * h)
+        m.theta_prev[s] = theta
+    changed = False
+    for r in range(mo_x.shape[0]):
+        for k in range(am.N_CONT):
+            m.mo_state[r, k] = mo_x[r, k]
+        slot = m.mo_slot[r]
+        if am.acmotor_post_step(abs(m.v[m.nl_bus[slot]]), h, m.mo_cst[r], m.mo_state[r],
+                                m.f_bus[slot]):
+            changed = True
+        for k in range(am.N_CONT):
+            mo_x[r, k] = m.mo_state[r, k]
+    if changed and not resolve(m):
+        return False
+    if _angle_spread(m) > m.sync_limit_rad:
+        if m.status[ST_SYNC_LOST_STEP] < 0:
+            m.status[ST_SYNC_LOST_STEP] = m.status[ST_STEP]
+        if m.stop_on_sync_loss:
+            return _fail(m, LOST_SYNCHRONISM)
+    return True
+
+
+@njit(cache=True)
+def set_fault(m, on):
+    """Apply or clear the bus fault (at a step boundary) and solve the network again."""
+    bus = int(m.fault[FAULT_BUS].real)
+    y_f = m.fault[FAULT_Y]
+    if on:
+        m.y_delta[bus] += y_f
+        rank_one_update(m.z, bus, y_f)
+        m.fault[FAULT_ON] = 1.0
+    else:
+        m.y_delta[bus] -= y_f
+        refactor(m)
+        m.fault[FAULT_ON] = 0.0
+    return resolve(m)
+
+
+@njit(cache=True)
+def shed(m, fractions, shed_mw):
+    """Shed ``fractions[k]`` of controlled bus k's initial load (motor and static alike).
+
+    The remaining fraction cannot fall below 0; ``shed_mw[k]`` receives the MW actually shed.
+    Takes effect in the next network solution, which is done here.
+    """
+    any_shed = False
+    for k in range(m.ctrl_bus.shape[0]):
+        applied = min(max(fractions[k], 0.0), m.ctrl_fon[k])
+        shed_mw[k] = applied * m.ctrl_p_mw[k]
+        if applied <= 0.0:
+            continue
+        any_shed = True
+        m.ctrl_fon[k] -= applied
+        if m.ctrl_fon[k] < 1e-12:  # five 20 % steps leave 5e-17, not "fully shed"
+            applied += m.ctrl_fon[k]
+            m.ctrl_fon[k] = 0.0
+        bus = m.ctrl_bus[k]
+        dy = -applied * m.ctrl_y_static[k]
+        m.y_delta[bus] += dy
+        rank_one_update(m.z, bus, dy)
+        for r in range(m.mo_cst.shape[0]):
+            if m.mo_ctrl[r] == k:
+                am.acmotor_shed(m.mo_cst[r], m.mo_state[r], applied)
+    if any_shed:
+        return resolve(m)
+    return True
+
+
+@njit(cache=True)
+def advance(m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, obs_out,
+            v_out, x_out, mo_out):
+    """Take up to ``n_steps`` steps, switching the fault at the given global step numbers.
+
+    Every ``sample_every`` steps (counted from reset), |V| of ``obs_bus`` goes to the next
+    row of ``obs_out``. When ``v_out`` has rows, every step's bus voltages go there (and
+    states to ``x_out``, motor states to ``mo_out``). Returns the number of steps completed;
+    fewer than ``n_steps`` means the run stopped (see m.status).
+    """
+    n_obs_rows = 0
+    first = m.status[ST_STEP]
+    for k in range(n_steps):
+        if m.status[ST_CODE] != OK:
+            break
+        if m.status[ST_STEP] == fault_on_step and m.fault[FAULT_ON].real == 0.0:
+            if not set_fault(m, True):
+                break
+        if m.status[ST_STEP] == fault_off_step and m.fault[FAULT_ON].real != 0.0:
+            if not set_fault(m, False):
+                break
+        ok = step(m)
+        if m.status[ST_STEP] == first + k:
+            break  # the step itself failed: nothing new to record
+        s = m.status[ST_STEP]
+        sample = s % sample_every == 0 and n_obs_rows < obs_out.shape[0]
+        if sample or v_out.shape[0] > 0:
+            all_voltages(m)
+        if sample:
+            for j in range(obs_bus.shape[0]):
+                obs_out[n_obs_rows, j] = abs(m.v[obs_bus[j]])
+            n_obs_rows += 1
+        if v_out.shape[0] > 0:
+            v_out[k, :] = m.v
+            x_out[k, :] = m.x
+            mo_out[k, :, :] = m.mo_state
+        if not ok:
+            break
+    return m.status[ST_STEP] - first

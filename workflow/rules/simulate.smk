@@ -1,0 +1,27 @@
+# Stage 2: the dynamic simulator. Trajectories of the configured faults without control.
+
+
+def no_control_targets():
+    return [
+        f"{RESULTS}/no_control/bus{f['bus']}_{f['duration_s']}s.csv"
+        for f in config["no_control_faults"]
+    ]
+
+
+rule no_control:
+    input:
+        case=f"{CASE}.npz",
+    output:
+        trajectory=f"{RESULTS}/no_control/bus{{bus}}_{{duration}}s.csv",
+        summary=f"{RESULTS}/no_control/bus{{bus}}_{{duration}}s.json",
+    wildcard_constraints:
+        bus=r"\d+",
+        duration=r"\d+(\.\d+)?",
+    params:
+        config=config,
+    log:
+        f"{LOGS}/no_control/bus{{bus}}_{{duration}}s.log",
+    benchmark:
+        f"{LOGS}/no_control/bus{{bus}}_{{duration}}s.benchmark.tsv"
+    script:
+        "../scripts/no_control.py"
