@@ -34,10 +34,10 @@ def test_readme_rule_graph_is_current():
     readme = (ROOT / "README.md").read_text()
     block = readme.split("```mermaid\n", 1)[1].split("```", 1)[0]
 
-    def graph(text):  # nodes and edges; the style lines carry only colours
+    def graph(text):  # nodes and edges (in no fixed order); style lines carry only colours
         return [line.strip() for line in text.splitlines() if "[" in line or "-->" in line]
 
-    assert graph(block) == graph(result.stdout), (
+    assert sorted(graph(block)) == sorted(graph(result.stdout)), (
         "README's rule graph is stale: paste `snakemake --rulegraph mermaid-js` into it")
 
 

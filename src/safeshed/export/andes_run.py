@@ -34,6 +34,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -77,6 +78,10 @@ def _load(raw_path: str | Path, dyr_path: str | Path | None, *, numba: bool,
         if fault is not None:
             ss.add("Fault", fault)
         ss.setup()
+        if "USRLOD" in getattr(ss, "dyr_dict", {}):
+            warnings.warn("ANDES has no ACMTBLU1 model and dropped the USRLOD records: the "
+                          "motor load records run as ordinary (constant-impedance) loads",
+                          stacklevel=3)
     finally:
         logger.setLevel(level)
     pq = ss.PQ.config
