@@ -42,6 +42,9 @@ simulation:
   motors: true
   # ACMTBLU1 reactive base: 'a' (WECC/PowerWorld, CompPF holds at 1 pu) or 'b' (GridPACK).
   q0_rule: a
+  # Swing equation of the machines: 'power' (PSS/E, GridPACK: Pm divided by speed) or
+  # 'torque' (ANDES: 2H dw/dt = Pm - D dw - Te), for comparisons with ANDES.
+  swing_equation: power
   # Give a restarted motor part B its own stall timer (GridPACK and InterPSS do not).
   b_restall: false
   # Static loads: shares of P and Q that are constant current and constant power; the rest

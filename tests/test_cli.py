@@ -39,3 +39,13 @@ def test_bad_config_is_a_clear_error(tmp_path):
     assert result.returncode == 2
     assert "field 'case.motor_share', value 2.0: must lie in [0.0, 1.0]" in result.stderr
     assert not (tmp_path / "c.npz").exists()
+
+
+def test_export_psse_writes_raw_and_dyr(tmp_path):
+    raw, dyr = tmp_path / "case.raw", tmp_path / "case.dyr"
+    result = run("export-psse", "--raw", str(raw), "--dyr", str(dyr))
+    assert result.returncode == 0, result.stderr
+    assert raw.read_text().splitlines()[-1].strip() == "Q"
+    assert dyr.read_text().count("'ACMTBLU1'") == 3
+    result = run("export-psse", "--raw", str(raw), "--dyr", str(dyr), "--motors-as-static")
+    assert result.returncode == 0 and "'ACMTBLU1'" not in dyr.read_text()

@@ -48,6 +48,37 @@ def _simulate(args: argparse.Namespace) -> None:
     print(f"wrote {args.out}: {summary['steps_taken']} steps, status {summary['status']}")
 
 
+def _export_psse(args: argparse.Namespace) -> None:
+    from safeshed.case.build import make_case
+    from safeshed.export.psse import write_dyr, write_raw
+
+    config = load_config(args.config)
+    case = make_case(config, " + ".join(map(str, args.config)))
+    write_raw(case, args.raw, motors_as_static=args.motors_as_static)
+    write_dyr(case, args.dyr, motors_as_static=args.motors_as_static)
+    print(f"wrote {args.raw} (PSS/E RAW v33) and {args.dyr} (DYR)")
+
+
+def _cct(args: argparse.Namespace) -> None:
+    from safeshed.case.build import make_case
+    from safeshed.sim.settings import parse_settings
+    from safeshed.sim.simulator import Simulator
+    from safeshed.sim.stability import critical_clearing_time
+
+    config = load_config(args.config)
+    source = " + ".join(map(str, args.config))
+    settings = parse_settings(config, source)
+    case = make_case(config, source)
+    print("bus  motors  critical clearing time (s)")
+    for motors in (True, False) if args.both else (not args.no_motors,):
+        sim = Simulator(case, settings.with_(motors=motors))
+        for bus in args.buses:
+            cct = critical_clearing_time(sim, bus, args.max)
+            text = "below one step" if cct is None else (
+                f">= {cct:.3f}" if cct >= args.max - 1e-12 else f"{cct:.3f}")
+            print(f"{bus:>3}  {'on ' if motors else 'off'}     {text}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="safeshed",
@@ -78,6 +109,22 @@ def main(argv: list[str] | None = None) -> int:
     sim.add_argument("--summary", action="store_true", help="print recovery figures")
     sim.add_argument("--summary-json", type=Path, help="write recovery figures as JSON")
     sim.set_defaults(run=_simulate)
+
+    export = commands.add_parser("export-psse", help="write the case as PSS/E RAW v33 and DYR")
+    export.add_argument("--config", type=Path, action="append", default=None)
+    export.add_argument("--raw", type=Path, required=True, help="RAW file to write")
+    export.add_argument("--dyr", type=Path, required=True, help="DYR file to write")
+    export.add_argument("--motors-as-static", action="store_true",
+                        help="no ACMTBLU1 records: the motor loads stay constant-power loads")
+    export.set_defaults(run=_export_psse)
+
+    cct = commands.add_parser("cct", help="critical clearing times of bolted bus faults")
+    cct.add_argument("--config", type=Path, action="append", default=None)
+    cct.add_argument("--buses", type=int, nargs="+", default=[4, 15, 21, 7])
+    cct.add_argument("--max", type=float, default=0.5, help="longest duration tried, s")
+    cct.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
+    cct.add_argument("--both", action="store_true", help="with and without motors")
+    cct.set_defaults(run=_cct)
 
     args = parser.parse_args(argv)
     if getattr(args, "config", None) is None:

@@ -184,3 +184,13 @@ def test_envelope_windows_are_half_open_after_clearing(project_config):
     t_after = np.array([-0.1, 0.0, 1e-12, 0.005, 0.33, 0.335, 0.5, 0.505, 1.5, 1.505, 8.0])
     np.testing.assert_array_equal(envelope.window_of(t_after),
                                   [-1, -1, -1, 0, 0, 1, 1, 2, 2, 3, 3])
+
+
+def test_critical_clearing_time_is_the_stability_boundary(case, settings):
+    from safeshed.sim.stability import critical_clearing_time, keeps_synchronism
+
+    sim = Simulator(case, settings.with_(motors=False, horizon_s=4.0))
+    cct = critical_clearing_time(sim, 4, max_s=0.3)
+    assert cct is not None and 0.1 < cct < 0.3
+    assert keeps_synchronism(sim, 4, cct)
+    assert not keeps_synchronism(sim, 4, cct + settings.step_s)

@@ -66,13 +66,14 @@ properties:
   simulation:
     type: object
     additionalProperties: false
-    required: [step_s, horizon_s, motors, q0_rule, b_restall, static_load, fault, network,
+    required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, static_load, fault, network,
                loss_of_synchronism]
     properties:
       step_s: {type: number, exclusiveMinimum: 0}
       horizon_s: {type: number, exclusiveMinimum: 0}
       motors: {type: boolean}
       q0_rule: {enum: [a, b]}
+      swing_equation: {enum: [power, torque]}
       b_restall: {type: boolean}
       static_load:
         type: object

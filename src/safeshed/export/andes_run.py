@@ -130,7 +130,8 @@ def andes_power_flow(raw_path: str | Path, dyr_path: str | Path | None = None, *
 def run_andes(raw_path: str | Path, dyr_path: str | Path, *, fault_bus: int,
               fault_start_s: float, fault_duration_s: float, fault_x_pu: float,
               horizon_s: float, step_s: float, strict_grid: bool = True,
-              event_substeps: bool = True, newton_tol: float = 1e-6, stop_on_instability: bool = False,
+              event_substeps: bool = True, newton_tol: float = 1e-6,
+              stop_on_instability: bool = False,
               pf_tol_pu: float | None = 1e-6, pf_tol_deg: float | None = 1e-4,
               fault_restore: bool = True, numba: bool = False) -> dict:
     """Three-phase bus fault in ANDES on an exported case (motors as static loads).

@@ -76,6 +76,9 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     gc_p = mc.pack_gencls([r for _, r in gencls])
     gr_bus = net.gen_bus[gr_k]
     gc_bus = net.gen_bus[gc_k]
+    torque_form = 1.0 if settings.swing_equation == "torque" else 0.0
+    gr_p[:, mc.GENROU_TORQUE_FORM] = torque_form
+    gc_p[:, mc.GENCLS_TORQUE_FORM] = torque_form
     x_gr, efd0, pm0 = mc.genrou_init(gr_p, v0[gr_bus].astype(complex), s_gen[gr_k], base)
     x_gc, gc_pm0 = mc.gencls_init(gc_p, v0[gc_bus].astype(complex), s_gen[gc_k], base)
     _check_time_constants(gr_p, min_lag)

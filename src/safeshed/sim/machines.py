@@ -51,7 +51,8 @@ GENROU_XPP_PU = 12  # X''d = X''q: the subtransient and Norton reactance
 GENROU_XL_PU = 13
 GENROU_SAT_A_PU = 14  # scaled-quadratic fit of S(1.0), S(1.2)
 GENROU_SAT_B = 15
-GENROU_N_PARAMS = 16
+GENROU_TORQUE_FORM = 16  # 1: ANDES-style torque-form swing equation; 0: PSS/E power form
+GENROU_N_PARAMS = 17
 
 # GENROU state columns.
 GENROU_DELTA_RAD = 0
@@ -69,7 +70,8 @@ GENCLS_XP_PU = 2  # X' = ZSORCE reactance
 GENCLS_H_S = 3  # 0: infinite bus, the rotor angle never moves
 GENCLS_D_PU = 4
 GENCLS_E_PU = 5  # |E'|, a constant set by gencls_init
-GENCLS_N_PARAMS = 6
+GENCLS_TORQUE_FORM = 6  # as GENROU_TORQUE_FORM
+GENCLS_N_PARAMS = 7
 
 # GENCLS state columns.
 GENCLS_DELTA_RAD = 0
@@ -146,6 +148,16 @@ def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
 def pack_gencls(records: Sequence[Mapping[str, object]]) -> np.ndarray:
     """GENCLS parameter table [n, GENCLS_N_PARAMS]; |E'| stays 0 until gencls_init."""
     return read_records("GENCLS", records, _GENCLS_SPEC, GENCLS_N_PARAMS, require_model=True)
+
+
+@njit(cache=True)
+def swing_rate(pm, d, dw, te, h_s, torque_form):
+    """d(dw)/dt. PSS/E form (models.md 2.4): mechanical power divided by speed, damping on dw
+    in the power numerator. Torque form (ANDES): 2H dw/dt = Pm - D dw - Te. They differ by
+    about dw * Pm, which the peer comparison with ANDES needs to switch off."""
+    if torque_form != 0.0:
+        return (pm - d * dw - te) / (2.0 * h_s)
+    return ((pm - d * dw) / (1.0 + dw) - te) / (2.0 * h_s)
 
 
 @njit(cache=True)
@@ -242,7 +254,8 @@ def genrou_derivatives(x, p, v_term, efd, pm, omega_b, base_mva, dx):
         i_d, i_q, te, xadifd, xaqi1q, _ = _genrou_algebra(x, p, i, v_term[i])
         dw = x[i, GENROU_DW_PU]
         dx[i, GENROU_DELTA_RAD] = omega_b * dw
-        dx[i, GENROU_DW_PU] = ((pm[i] - p[i, GENROU_D_PU] * dw) / (1.0 + dw) - te) / (2.0 * p[i, GENROU_H_S])
+        dx[i, GENROU_DW_PU] = swing_rate(pm[i], p[i, GENROU_D_PU], dw, te, p[i, GENROU_H_S],
+                                         p[i, GENROU_TORQUE_FORM])
         dx[i, GENROU_EQP_PU] = (efd[i] - xadifd) / p[i, GENROU_TD0P_S]
         dx[i, GENROU_EDP_PU] = -xaqi1q / p[i, GENROU_TQ0P_S]
         dx[i, GENROU_PSIKD_PU] = ((x[i, GENROU_EQP_PU] - x[i, GENROU_PSIKD_PU]
@@ -344,7 +357,8 @@ def gencls_derivatives(x, p, v_term, pm, omega_b, base_mva, dx):
         _, te = _gencls_current(x, p, i, v_term[i])
         dw = x[i, GENCLS_DW_PU]
         dx[i, GENCLS_DELTA_RAD] = omega_b * dw
-        dx[i, GENCLS_DW_PU] = ((pm[i] - p[i, GENCLS_D_PU] * dw) / (1.0 + dw) - te) / (2.0 * h_s)
+        dx[i, GENCLS_DW_PU] = swing_rate(pm[i], p[i, GENCLS_D_PU], dw, te, h_s,
+                                         p[i, GENCLS_TORQUE_FORM])
 
 
 @njit(cache=True)

@@ -30,6 +30,7 @@ class SimulationSettings:
     network_max_iterations: int
     sync_angle_spread_deg: float
     stop_on_loss_of_sync: bool
+    swing_equation: str
 
     def with_(self, **changes: Any) -> SimulationSettings:
         return replace(self, **changes)
@@ -67,6 +68,7 @@ def parse_settings(config: dict, source: str = "config") -> SimulationSettings:
         flags = {key: sim[key] for key in ("motors", "b_restall")}
         flags["stop"] = sync["stop"]
         q0_rule = sim["q0_rule"]
+        swing = sim["swing_equation"]
         max_iter = net["max_iterations"]
     except (KeyError, TypeError) as exc:
         raise InputError(f"missing key {exc}", file=source, field="simulation") from None
@@ -77,6 +79,9 @@ def parse_settings(config: dict, source: str = "config") -> SimulationSettings:
     if q0_rule not in ("a", "b"):
         raise InputError("must be 'a' (WECC) or 'b' (GridPACK)", file=source,
                          field="simulation.q0_rule", value=q0_rule)
+    if swing not in ("power", "torque"):
+        raise InputError("must be 'power' (PSS/E) or 'torque' (ANDES)", file=source,
+                         field="simulation.swing_equation", value=swing)
     if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
         raise InputError("must be an integer >= 1", file=source,
                          field="simulation.network.max_iterations", value=max_iter)
@@ -109,6 +114,7 @@ def parse_settings(config: dict, source: str = "config") -> SimulationSettings:
         sync_angle_spread_deg=_number(sync, "angle_spread_deg", "simulation.loss_of_synchronism",
                                       source, low=0.0, low_open=True),
         stop_on_loss_of_sync=flags["stop"],
+        swing_equation=swing,
     )
     if settings.fault_r_pu == 0.0 and settings.fault_x_pu == 0.0:
         raise InputError("a fault needs r_pu or x_pu > 0 (use 1e-6 for a bolted fault)",
