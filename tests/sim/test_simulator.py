@@ -194,3 +194,31 @@ def test_critical_clearing_time_is_the_stability_boundary(case, settings):
     assert cct is not None and 0.1 < cct < 0.3
     assert keeps_synchronism(sim, 4, cct)
     assert not keeps_synchronism(sim, 4, cct + settings.step_s)
+
+
+def test_network_failure_ends_the_run_with_its_status(case, settings):
+    """Constant-power static loads kept down to 0.05 pu have no network solution under a
+    bolted fault: the run stops at the fault with that status and no garbage rows."""
+    sim = Simulator(case, settings.with_(static_p_power=1.0, static_q_power=1.0,
+                                         power_to_impedance_below_pu=0.05))
+    tr = sim.simulate(Fault(4, 0.15))
+    assert tr.status == "network solution failed"
+    assert tr.steps_taken == steps(1.0, settings)
+    assert np.isfinite(tr.v).all() and len(tr.t_s) == tr.steps_taken + 1
+
+
+def test_zip_static_loads_keep_the_steady_state(case, settings):
+    sim = Simulator(case, settings.with_(static_p_current=0.3, static_p_power=0.2,
+                                         static_q_current=0.1, static_q_power=0.4))
+    assert sim.v0_error_pu < 1e-9
+    tr = sim.simulate(None, horizon_s=2.0)
+    assert np.abs(tr.v_pu - tr.v_pu[0]).max() < 1e-5
+
+
+def test_control_step_sheds_then_advances(sim, settings):
+    sim.reset(Fault(4, 0.15))
+    obs, shed_mw, status = sim.control_step(np.zeros(3), steps(1.0, settings), 4)
+    assert obs.shape == (50, 4) and status == "ok" and not shed_mw.any()
+    obs, shed_mw, status = sim.control_step(np.full(3, 0.2), 20, 4)
+    assert obs.shape == (5, 4) and np.all(shed_mw > 0)
+    np.testing.assert_allclose(sim.remaining_fraction, 0.8)
