@@ -78,6 +78,34 @@ envelope:
   after_clearing_s: [0.0, 0.33, 0.5, 1.5]
   min_v_pu: [0.7, 0.8, 0.9, 0.95]
 
+# Reward of eq. 1 (coefficients from the authors' configurations) and the episode's end.
+reward:
+  c1: 260.0
+  c2: 150.0
+  c3: 3.0
+  pre_fault_penalty: 100.0
+  unstable_reward: -1000.0
+  unstable_after_clearing_s: 4.0
+  unstable_v_pu: 0.95
+  action_tolerance: 1.0e-4
+  max_v_pu: 1.5
+
+# The load-shedding environment.
+environment:
+  control_step_s: 0.1
+  sample_s: 0.02
+  history: 10
+  max_shed_per_step: 0.2
+
+# Fault tasks: training = every bus x every duration (0.0: no fault); evaluation as listed.
+faults:
+  training:
+    buses: [4, 15, 21]
+    durations_s: [0.0, 0.15, 0.28]
+  evaluation:
+    - {bus: 4, duration_s: 0.15}
+    - {bus: 7, duration_s: 0.15}
+
 # Faults whose no-control trajectories the workflow writes (results/no_control/).
 no_control_faults:
   - {bus: 4, duration_s: 0.15}

@@ -1,8 +1,8 @@
 """Peer check of the dynamics against ANDES (issue: simulator, test 6).
 
 The exported case with the A/C motors as static loads, a bus-4 fault of 0.15 s with a fault
-reactance of 1e-4 pu in both simulators, the same fixed step. Bounds after clearing: every
-bus voltage within 0.01 pu, rotor angles (relative to generator 39) within 2 degrees.
+reactance of 1e-4 pu in both simulators, the same fixed 5-ms step. Bounds after clearing:
+every bus voltage within 0.01 pu, rotor angles (relative to generator 39) within 2 degrees.
 """
 
 from __future__ import annotations
@@ -31,23 +31,32 @@ def settings(project_config):
     return parse_settings(project_config).with_(fault_x_pu=1e-4)
 
 
-def test_machines_exciters_tgov1_gast_agree_with_andes_in_its_swing_convention(case, settings):
-    """With ANDES's torque-form swing equation and without IEEEG1 and IEESGO, the models
-    agree within the bounds: GENROU, GENCLS, IEEET1, TGOV1, GAST, network, fault."""
-    peer_case = copy.deepcopy(case)
-    peer_case.dynamics["governors"] = [g for g in case.dynamics["governors"]
-                                       if g["model"] in ("TGOV1", "GAST")]
-    diff = compare_with_andes(peer_case, settings.with_(swing_equation="torque", horizon_s=5.0),
-                              FAULT)
+def test_full_case_agrees_with_andes_in_its_swing_convention(case, settings):
+    """Every model of the case (GENROU, GENCLS, IEEET1, TGOV1, IEEEG1, GAST, IEESGO), the
+    network and the fault, with ANDES's torque-form swing equation and ANDES's governor
+    parameters on the machine base as PSS/E defines them."""
+    diff = compare_with_andes(case, settings.with_(swing_equation="torque"), FAULT)
     assert diff.max_dv_pu < 0.01, diff
     assert diff.max_dangle_deg < 2.0, diff
 
 
+def test_andes_as_shipped_puts_two_governor_parameters_on_the_wrong_base(case, settings):
+    """Evidence for the correction above: without it the IEEEG1 units alone already move
+    the result beyond the bounds (their valve rate limits are MBASE/100 = 6.6 to 7 times
+    too tight in ANDES)."""
+    only_ieeeg1 = copy.deepcopy(case)
+    only_ieeeg1.dynamics["governors"] = [g for g in case.dynamics["governors"]
+                                         if g["model"] == "IEEEG1"]
+    shipped = compare_with_andes(only_ieeeg1, settings.with_(swing_equation="torque",
+                                                             horizon_s=5.0),
+                                 FAULT, correct_governor_bases=False)
+    assert shipped.max_dv_pu > 0.005 or shipped.max_dangle_deg > 2.0, shipped
+
+
 @pytest.mark.xfail(strict=True, reason=(
-    "known: the full case differs from ANDES by 0.039 pu and 22 deg. Two causes found: the "
-    "swing equation (PSS/E power form here, torque form in ANDES: alone 0.038 pu, 16 deg on "
-    "an all-GENCLS case, 0.0013 pu and 0.5 deg once matched) and the IEEEG1 and IEESGO "
-    "governors (0.016 pu, 10 deg and 0.025 pu, 16 deg when added alone)"))
-def test_full_case_agrees_with_andes(case, settings):
+    "known: with our default PSS/E power-form swing equation (Pm divided by speed) the case "
+    "differs from ANDES's torque form by 0.013 pu and 9.4 deg over 10 s: the two "
+    "conventions, not a model error (0.0011 pu and 0.13 deg once matched)"))
+def test_default_case_agrees_with_andes(case, settings):
     diff = compare_with_andes(case, settings, FAULT)
     assert diff.max_dv_pu < 0.01 and diff.max_dangle_deg < 2.0, diff

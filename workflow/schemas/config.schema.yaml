@@ -2,7 +2,8 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Configuration of the safeshed workflow (config/config.yaml; see config/README.md).
 type: object
 additionalProperties: false
-required: [results_dir, logs_dir, case, simulation, envelope, no_control_faults]
+required: [results_dir, logs_dir, case, simulation, envelope, reward, environment, faults,
+           no_control_faults]
 properties:
   results_dir:
     type: string
@@ -114,6 +115,51 @@ properties:
     properties:
       after_clearing_s: {type: array, minItems: 1, items: {type: number, minimum: 0}}
       min_v_pu: {type: array, minItems: 1, items: {type: number, minimum: 0}}
+  reward:
+    type: object
+    additionalProperties: false
+    required: [c1, c2, c3, pre_fault_penalty, unstable_reward, unstable_after_clearing_s,
+               unstable_v_pu, action_tolerance, max_v_pu]
+    properties:
+      c1: {type: number, minimum: 0}
+      c2: {type: number, minimum: 0}
+      c3: {type: number, minimum: 0}
+      pre_fault_penalty: {type: number, minimum: 0}
+      unstable_reward: {type: number}
+      unstable_after_clearing_s: {type: number, minimum: 0}
+      unstable_v_pu: {type: number, minimum: 0}
+      action_tolerance: {type: number, minimum: 0}
+      max_v_pu: {type: number, exclusiveMinimum: 0}
+  environment:
+    type: object
+    additionalProperties: false
+    required: [control_step_s, sample_s, history, max_shed_per_step]
+    properties:
+      control_step_s: {type: number, exclusiveMinimum: 0}
+      sample_s: {type: number, exclusiveMinimum: 0}
+      history: {type: integer, minimum: 1}
+      max_shed_per_step: {type: number, exclusiveMinimum: 0, maximum: 1}
+  faults:
+    type: object
+    additionalProperties: false
+    required: [training, evaluation]
+    properties:
+      training:
+        type: object
+        additionalProperties: false
+        required: [buses, durations_s]
+        properties:
+          buses: {type: array, minItems: 1, items: {type: integer, minimum: 1}}
+          durations_s: {type: array, minItems: 1, items: {type: number, minimum: 0}}
+      evaluation:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [bus, duration_s]
+          properties:
+            bus: {type: integer, minimum: 1}
+            duration_s: {type: number, minimum: 0}
   no_control_faults:
     type: array
     items:

@@ -57,7 +57,7 @@ def _import_andes():
 
 
 def _load(raw_path: str | Path, dyr_path: str | Path | None, *, numba: bool,
-          fault: dict | None = None, quiet: bool = True):
+          fault: dict | None = None, quiet: bool = True, correct_governor_bases: bool = True):
     """An ANDES System of the exported case, set up (with the fault added, if any)."""
     andes = _import_andes()
     options = list(_LOAD_OPTIONS)
@@ -77,6 +77,13 @@ def _load(raw_path: str | Path, dyr_path: str | Path | None, *, numba: bool,
             raise RuntimeError(f"ANDES could not read {raw_path}")
         if fault is not None:
             ss.add("Fault", fault)
+        if correct_governor_bases:
+            # ANDES 2.0 converts governor parameters from MBASE to the system base only when
+            # flagged as powers; it misses IEEEG1's rate limits (governor/ieeeg1.py, UO, UC)
+            # and IEESGO's gain (governor/ieesgo.py, K1), which PSS/E gives on MBASE like the
+            # rest (PMAX, PMIN and IEEEG1's K are converted).
+            for param in (ss.IEEEG1.UO, ss.IEEEG1.UC, ss.IEESGO.K1):
+                param.property["power"] = True
         ss.setup()
         if "USRLOD" in getattr(ss, "dyr_dict", {}):
             warnings.warn("ANDES has no ACMTBLU1 model and dropped the USRLOD records: the "
@@ -133,7 +140,8 @@ def run_andes(raw_path: str | Path, dyr_path: str | Path, *, fault_bus: int,
               event_substeps: bool = True, newton_tol: float = 1e-6,
               stop_on_instability: bool = False,
               pf_tol_pu: float | None = 1e-6, pf_tol_deg: float | None = 1e-4,
-              fault_restore: bool = True, numba: bool = False) -> dict:
+              fault_restore: bool = True, numba: bool = False,
+              correct_governor_bases: bool = True) -> dict:
     """Three-phase bus fault in ANDES on an exported case (motors as static loads).
 
     The fault is ANDES's ``Fault`` model: a shunt ``rf + j xf`` (system pu, ``rf = 0``,
@@ -173,7 +181,8 @@ def run_andes(raw_path: str | Path, dyr_path: str | Path, *, fault_bus: int,
     t_setup = time.perf_counter()
     fault = dict(bus=int(fault_bus), tf=float(fault_start_s), tc=float(fault_end_s),
                  xf=float(fault_x_pu), rf=0.0)
-    ss = _load(raw_path, dyr_path, numba=numba, fault=fault)
+    ss = _load(raw_path, dyr_path, numba=numba, fault=fault,
+               correct_governor_bases=correct_governor_bases)
     ss.Fault.config.restore = 1 if fault_restore else 0
     pf = _power_flow(ss, tol=1e-12)
     if pf_tol_pu is not None and pf["max_dv_pu"] > pf_tol_pu:

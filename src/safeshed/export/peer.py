@@ -26,7 +26,8 @@ class PeerDifference:
 
 
 def compare_with_andes(case: Case, settings: SimulationSettings, fault: Fault,
-                       reference_gen: int = 39) -> PeerDifference:
+                       reference_gen: int = 39, correct_governor_bases: bool = True
+                       ) -> PeerDifference:
     """Run ``fault`` in both simulators with the motors as static loads and the same fixed
     step, and return the largest differences at the common step times after clearing."""
     settings = settings.with_(motors=False, fault_r_pu=0.0)
@@ -37,7 +38,8 @@ def compare_with_andes(case: Case, settings: SimulationSettings, fault: Fault,
         write_dyr(case, dyr, motors_as_static=True)
         peer = run_andes(raw, dyr, fault_bus=fault.bus, fault_start_s=fault.start_s,
                          fault_duration_s=fault.duration_s, fault_x_pu=settings.fault_x_pu,
-                         horizon_s=settings.horizon_s, step_s=h)
+                         horizon_s=settings.horizon_s, step_s=h,
+                         correct_governor_bases=correct_governor_bases)
     ours = Simulator(case, settings).simulate(fault)
     step = np.round(peer["t"] / h).astype(int)
     # ANDES records event sub-steps too; keep the first record of each whole step

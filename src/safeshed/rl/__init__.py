@@ -1,0 +1,1 @@
+"""The learning problem: the load-shedding environment, its reward and safety function, ARS."""

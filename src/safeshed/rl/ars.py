@@ -1,0 +1,278 @@
+"""Augmented Random Search (Mania et al. 2018, V2-t) and the paper's safe ARS, in one file.
+
+Algorithm 1 of the paper, top to bottom in ``train``: each iteration draws N directions,
+evaluates the policy at theta + nu*delta and theta - nu*delta on every task (rollouts in
+parallel with joblib), keeps the b best directions by max(R+, R-), and steps theta by
+alpha / (b * sigma_b) * sum (R+ - R-) delta, with sigma_b the standard deviation of the 2b
+returns used. Observations are normalised by the running mean and standard deviation of
+everything seen in training (frozen during an iteration). alpha and nu decay each
+iteration. Safe ARS adds lambda * f to every reward (f: the safety function, summed over a
+step's samples) and updates lambda after each iteration: ``heuristic`` doubles it when any
+rollout violated safety and halves it otherwise (the paper's default), ``dual_gradient``
+steps it against the mean safety value; both stay within [lambda_min, lambda_max].
+
+Determinism: direction i of iteration t comes from a generator seeded with (seed, t, i),
+rollouts are pure functions of (theta, normaliser, task), and every reduction runs in
+direction order, so results do not depend on the number of workers or the joblib backend
+(set it with ``joblib.parallel_config``; nothing here names one).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from joblib import Parallel, delayed
+
+from safeshed.atomic import atomic_path
+from safeshed.errors import InputError
+from safeshed.rl.policy import layer_shapes, n_parameters
+
+
+@dataclass(frozen=True)
+class ARSArgs:
+    """Every setting of a training run (config section ``ars``)."""
+
+    seed: int = 0
+    iterations: int = 500
+    directions: int = 16  # N
+    top_directions: int = 8  # b
+    step_size: float = 1.0  # alpha
+    noise: float = 2.0  # nu
+    decay: float = 0.995  # of alpha and nu, per iteration
+    hidden: tuple[int, ...] = (32, 32)  # () is the linear policy
+    normalize_observations: bool = True
+    init_scale: float = 0.0  # initial weights: normal with this standard deviation
+    safe: bool = False
+    lambda_rule: str = "heuristic"  # or "dual_gradient"
+    lambda_init: float = 1.0
+    lambda_min: float = 1e-3
+    lambda_max: float = 1e3
+    lambda_step: float = 1.0  # eta of the dual gradient rule
+    checkpoint_every: int = 10
+
+    def check(self) -> None:
+        def bad(name: str, why: str) -> InputError:
+            return InputError(why, field=f"ars.{name}", value=getattr(self, name))
+
+        for name in ("iterations", "directions", "top_directions", "checkpoint_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise bad(name, "must be an integer >= 1")
+        if self.top_directions > self.directions:
+            raise bad("top_directions", f"must not exceed directions ({self.directions})")
+        for name in ("step_size", "noise", "decay", "lambda_init", "lambda_max"):
+            if not getattr(self, name) > 0:
+                raise bad(name, "must be > 0")
+        if any(h < 1 for h in self.hidden):
+            raise bad("hidden", "layer sizes must be >= 1")
+        if self.lambda_rule not in ("heuristic", "dual_gradient"):
+            raise bad("lambda_rule", "must be 'heuristic' or 'dual_gradient'")
+        if not 0 <= self.lambda_min <= self.lambda_init <= self.lambda_max:
+            raise bad("lambda_init", "must lie in [lambda_min, lambda_max]")
+
+
+@dataclass(frozen=True)
+class Rollout:
+    reward: float  # sum of the task's rewards
+    safety: float  # sum of the safety function over the episode's counted samples
+    violated: bool
+    obs_count: int  # observations seen, with their sum and sum of squares (normaliser)
+    obs_sum: np.ndarray
+    obs_sumsq: np.ndarray
+
+
+class Problem(Protocol):
+    """What ARS needs of a task: sizes, the tasks, and one rollout of a policy on a task."""
+
+    obs_dim: int
+    act_dim: int
+    squash: bool  # tanh on the output layer (bounded actions)
+
+    def tasks(self) -> list[Any]: ...
+
+    def rollout(self, policy: Callable[[np.ndarray], np.ndarray], task: Any) -> Rollout: ...
+
+
+@dataclass
+class Normaliser:
+    """Running mean and standard deviation of observations (sum and sum of squares)."""
+
+    count: int
+    total: np.ndarray
+    total_sq: np.ndarray
+
+    @classmethod
+    def empty(cls, dim: int) -> Normaliser:
+        return cls(0, np.zeros(dim), np.zeros(dim))
+
+    def add(self, rollout: Rollout) -> None:
+        self.count += rollout.obs_count
+        self.total += rollout.obs_sum
+        self.total_sq += rollout.obs_sumsq
+
+    def mean_std(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.count < 2:
+            return np.zeros_like(self.total), np.ones_like(self.total)
+        mean = self.total / self.count
+        var = np.maximum(self.total_sq / self.count - mean**2, 0.0)
+        std = np.sqrt(var)
+        return mean, np.where(std > 1e-8, std, 1.0)
+
+
+@dataclass
+class State:
+    """Everything a checkpoint holds: the run resumes from it exactly."""
+
+    iteration: int
+    theta: np.ndarray
+    normaliser: Normaliser
+    lam: float
+    alpha: float
+    nu: float
+    log: list[dict] = field(default_factory=list)
+
+
+def direction(args: ARSArgs, iteration: int, index: int, size: int) -> np.ndarray:
+    return np.random.default_rng([args.seed, iteration, index]).standard_normal(size)
+
+
+def _evaluate(problem: Problem, shapes, theta: np.ndarray, mean: np.ndarray, std: np.ndarray,
+              normalize: bool, tasks: list) -> list[Rollout]:
+    from safeshed.rl.policy import act
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        x = (obs - mean) / std if normalize else obs
+        return act(theta, shapes, x, problem.squash)
+
+    return [problem.rollout(policy, task) for task in tasks]
+
+
+def initial_state(args: ARSArgs, problem: Problem) -> State:
+    shapes = layer_shapes(problem.obs_dim, problem.act_dim, args.hidden)
+    rng = np.random.default_rng([args.seed, 2**31 - 1])
+    theta = args.init_scale * rng.standard_normal(n_parameters(shapes))
+    return State(0, theta, Normaliser.empty(problem.obs_dim), args.lambda_init if args.safe
+                 else 0.0, args.step_size, args.noise)
+
+
+def train(args: ARSArgs, problem: Problem, *, n_jobs: int = 1, checkpoint: Path | None = None,
+          progress: bool = False, on_iteration: Callable[[dict], None] | None = None) -> State:
+    """Run ARS (or safe ARS) to ``args.iterations``, resuming from ``checkpoint`` if it exists."""
+    args.check()
+    shapes = layer_shapes(problem.obs_dim, problem.act_dim, args.hidden)
+    tasks = problem.tasks()
+    state = initial_state(args, problem)
+    if checkpoint is not None and checkpoint.exists():
+        state = load_checkpoint(checkpoint, args, state.theta.size)
+    iterations = range(state.iteration, args.iterations)
+    if progress:
+        from tqdm import tqdm
+
+        iterations = tqdm(iterations, initial=state.iteration, total=args.iterations,
+                          desc="safe ARS" if args.safe else "ARS")
+    with Parallel(n_jobs=n_jobs) as parallel:
+        for t in iterations:
+            started = time.perf_counter()
+            mean, std = state.normaliser.mean_std()
+            deltas = [direction(args, t, i, state.theta.size) for i in range(args.directions)]
+            candidates = [state.theta + sign * state.nu * d for d in deltas for sign in (1, -1)]
+            results = parallel(delayed(_evaluate)(problem, shapes, c, mean, std,
+                                                  args.normalize_observations, tasks)
+                               for c in candidates)
+            # per candidate: mean over tasks of the episode return (with lambda * f if safe)
+            returns = np.array([np.mean([r.reward + state.lam * r.safety for r in rollouts])
+                                for rollouts in results])
+            plus, minus = returns[0::2], returns[1::2]
+            top = np.argsort(-np.maximum(plus, minus), kind="stable")[:args.top_directions]
+            used = np.concatenate([plus[top], minus[top]])
+            sigma = used.std()
+            step = sum((plus[i] - minus[i]) * deltas[i] for i in top)
+            if sigma > 0:
+                state.theta = state.theta + state.alpha / (args.top_directions * sigma) * step
+            for rollouts in results:
+                for r in rollouts:
+                    state.normaliser.add(r)
+            all_rollouts = [r for rollouts in results for r in rollouts]
+            violated = np.mean([r.violated for r in all_rollouts])
+            mean_safety = float(np.mean([r.safety for r in all_rollouts]))
+            row = {
+                "iteration": t + 1,
+                "return_mean": float(returns.mean()),
+                "reward_mean": float(np.mean([r.reward for r in all_rollouts])),
+                "return_top": float(np.maximum(plus, minus)[top].mean()),
+                "per_task_reward": [float(np.mean([results[c][k].reward
+                                                   for c in range(len(results))]))
+                                    for k in range(len(tasks))],
+                "lambda": state.lam,
+                "violation_fraction": float(violated),
+                "safety_mean": mean_safety,
+                "alpha": state.alpha,
+                "nu": state.nu,
+                "rollouts_per_s": len(all_rollouts) / (time.perf_counter() - started),
+            }
+            if args.safe:
+                if args.lambda_rule == "heuristic":
+                    state.lam *= 2.0 if violated > 0 else 0.5
+                else:
+                    state.lam -= args.lambda_step * mean_safety
+                state.lam = float(min(max(state.lam, args.lambda_min), args.lambda_max))
+            state.alpha *= args.decay
+            state.nu *= args.decay
+            state.iteration = t + 1
+            state.log.append(row)
+            if on_iteration is not None:
+                on_iteration(row)
+            if checkpoint is not None and (state.iteration % args.checkpoint_every == 0
+                                           or state.iteration == args.iterations):
+                save_checkpoint(checkpoint, args, state)
+    return state
+
+
+def _args_hash(args: ARSArgs) -> str:
+    fixed = {k: v for k, v in asdict(args).items() if k not in ("iterations", "checkpoint_every")}
+    return hashlib.sha256(json.dumps(fixed, sort_keys=True).encode()).hexdigest()
+
+
+def save_checkpoint(path: Path, args: ARSArgs, state: State) -> None:
+    meta = {"format": "safeshed-ars-checkpoint", "version": 1, "args_sha256": _args_hash(args),
+            "iteration": state.iteration, "lam": state.lam, "alpha": state.alpha,
+            "nu": state.nu, "obs_count": state.normaliser.count, "log": state.log}
+    with atomic_path(path) as tmp:
+        with tmp.open("wb") as handle:
+            np.savez(handle, theta=state.theta, obs_sum=state.normaliser.total,
+                     obs_sumsq=state.normaliser.total_sq, meta_json=np.array(json.dumps(meta)))
+
+
+def load_checkpoint(path: Path, args: ARSArgs, n_theta: int) -> State:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            theta, total, total_sq = data["theta"], data["obs_sum"], data["obs_sumsq"]
+            meta = json.loads(str(data["meta_json"]))
+    except Exception as exc:  # damaged zip, missing entry or bad JSON alike
+        raise InputError(f"not a readable ARS checkpoint ({exc})", file=path) from None
+    if meta.get("format") != "safeshed-ars-checkpoint":
+        raise InputError("not an ARS checkpoint", file=path, field="format",
+                         value=meta.get("format"))
+    if meta.get("args_sha256") != _args_hash(args) or theta.size != n_theta:
+        raise InputError("was written by a run with other settings; delete it to start over",
+                         file=path, field="args_sha256")
+    return State(int(meta["iteration"]), theta, Normaliser(int(meta["obs_count"]), total,
+                                                           total_sq),
+                 float(meta["lam"]), float(meta["alpha"]), float(meta["nu"]), list(meta["log"]))
+
+
+def rollout_stats(observations: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+    """(count, sum, sum of squares) of a rollout's observations, for the normaliser."""
+    observations = np.asarray(observations, dtype=float)
+    return len(observations), observations.sum(axis=0), (observations**2).sum(axis=0)
+
+
+__all__ = ["ARSArgs", "Problem", "Rollout", "State", "train", "rollout_stats", "math"]

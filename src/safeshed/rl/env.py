@@ -1,0 +1,203 @@
+"""The load-shedding task as a gymnasium environment (id ``safeshed/LoadShedding-v0``).
+
+An episode starts from the power-flow steady state, a task's fault is applied at the
+configured time and self-cleared after its duration, and every control step (0.1 s) the
+agent sheds a fraction of each controlled bus's initial load. It observes, at each 0.02-s
+sample, the observed bus voltages and the remaining fractions, with a history of the last
+samples. Reward and safety follow the paper (see safeshed.rl.reward).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from safeshed.case.artifact import Case
+from safeshed.errors import InputError
+from safeshed.rl.reward import RewardSpec, safety, voltage_shortfall
+from safeshed.sim.report import Envelope
+from safeshed.sim.settings import SimulationSettings, parse_settings
+from safeshed.sim.simulator import Fault, Simulator
+
+ENV_ID = "safeshed/LoadShedding-v0"
+
+
+@dataclass(frozen=True)
+class Task:
+    """A fault scenario: a bolted fault at ``bus`` for ``duration_s`` (0: no fault)."""
+
+    bus: int
+    duration_s: float
+
+
+@dataclass(frozen=True)
+class EnvironmentSettings:
+    control_step_s: float
+    sample_s: float
+    history: int
+    max_shed_per_step: float
+
+    @classmethod
+    def from_config(cls, config: dict, source: str = "config") -> EnvironmentSettings:
+        section = config.get("environment")
+        if not isinstance(section, dict):
+            raise InputError("missing", file=source, field="environment")
+        history = section.get("history")
+        if isinstance(history, bool) or not isinstance(history, int) or history < 1:
+            raise InputError("must be an integer >= 1", file=source,
+                             field="environment.history", value=history)
+        values = {"history": history}
+        for name in ("control_step_s", "sample_s", "max_shed_per_step"):
+            value = section.get(name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not (
+                    math.isfinite(value) and value > 0):
+                raise InputError("must be a number > 0", file=source,
+                                 field=f"environment.{name}", value=value)
+            values[name] = float(value)
+        if values["max_shed_per_step"] > 1.0:
+            raise InputError("must be at most 1", file=source,
+                             field="environment.max_shed_per_step",
+                             value=values["max_shed_per_step"])
+        return cls(**values)
+
+
+def tasks_from_config(config: dict, which: str, source: str = "config") -> list[Task]:
+    """The training tasks (every bus x every duration) or the evaluation tasks."""
+    faults = config.get("faults", {})
+    if which == "training":
+        section = faults.get("training", {})
+        return [Task(int(b), float(d)) for b in section.get("buses", ())
+                for d in section.get("durations_s", ())]
+    if which == "evaluation":
+        return [Task(int(f["bus"]), float(f["duration_s"])) for f in faults.get("evaluation", ())]
+    raise InputError("unknown task set", file=source, field="faults", value=which)
+
+
+class LoadSheddingEnv(gymnasium.Env):
+    """Observation: ``history`` samples x (observed |V| ..., remaining fractions ...), oldest
+    first. Action: the fraction of each controlled bus's initial load to shed now, in
+    [-max_shed_per_step, 0] (negative numbers shed). ``info`` of a step holds the step's
+    safety value (``safety``: sum of f over its samples after clearing), its smallest f,
+    ``violation`` (any f < 0), the MW shed and the simulator status."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, case: Case, settings: SimulationSettings, envelope: Envelope,
+                 reward: RewardSpec, params: EnvironmentSettings, tasks: list[Task]):
+        if not tasks:
+            raise InputError("the environment needs at least one task", field="faults")
+        known = set(int(b) for b in case.network.bus)
+        for task in tasks:
+            if task.bus not in known:
+                raise InputError("is not a bus of the case", field="faults.bus", value=task.bus)
+        self.sim = Simulator(case, settings)
+        self.envelope, self.reward_spec, self.params = envelope, reward, params
+        self.tasks = list(tasks)
+        net = case.network
+        self._n_obs = len(net.observed_buses)
+        self._n_ctrl = len(net.controlled_buses)
+        self._steps_per_control = settings.steps(params.control_step_s, "environment.control_step_s")
+        self._steps_per_sample = settings.steps(params.sample_s, "environment.sample_s")
+        if self._steps_per_control % self._steps_per_sample:
+            raise InputError("control_step_s must be a whole number of samples",
+                             field="environment.control_step_s", value=params.control_step_s)
+        self._samples_per_control = self._steps_per_control // self._steps_per_sample
+        self._n_controls = settings.steps(settings.horizon_s, "simulation.horizon_s") // \
+            self._steps_per_control
+        self._base_mva = net.base_mva
+        width = self._n_obs + self._n_ctrl
+        self.observation_space = spaces.Box(0.0, np.inf, shape=(params.history * width,),
+                                            dtype=np.float64)
+        self.action_space = spaces.Box(-params.max_shed_per_step, 0.0, shape=(self._n_ctrl,),
+                                       dtype=np.float64)
+        self._history = np.zeros((params.history, width))
+        self.task: Task | None = None
+        self._control = 0
+
+    # -- gymnasium API ------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        if "task" in options:
+            task = options["task"]
+            task = self.tasks[task] if isinstance(task, int) else task
+        else:
+            task = self.tasks[int(self.np_random.integers(len(self.tasks)))]
+        self.task = task
+        start = self.sim.settings.fault_start_s
+        self.sim.reset(Fault(task.bus, task.duration_s, start) if task.duration_s > 0 else None)
+        self._clearing_s = start + task.duration_s
+        self._fault_start_s = start
+        self._control = 0
+        first = np.concatenate([np.abs(self.sim.model.v[self.sim._obs_bus]),
+                                self.sim.remaining_fraction])
+        self._history[:] = first
+        return self._history.ravel().copy(), {"task": task, "t_s": 0.0}
+
+    def step(self, action):
+        params, rs = self.params, self.reward_spec
+        action = np.clip(np.asarray(action, dtype=float), -params.max_shed_per_step, 0.0)
+        t_start = self._control * params.control_step_s
+        requested = np.abs(action) > rs.action_tolerance
+        penalty = 0.0
+        if t_start < self._fault_start_s - 1e-9:
+            penalty = rs.pre_fault_penalty * int(requested.sum())
+            fractions = np.zeros(self._n_ctrl)
+            n_invalid = 0
+        else:
+            fractions = -action
+            n_invalid = int((requested & (self.sim.remaining_fraction <= 0.0)).sum())
+        samples, shed_mw, status = self.sim.control_step(
+            fractions, self._steps_per_control, self._steps_per_sample)
+        self._control += 1
+        t_end = self._control * params.control_step_s
+        t_samples = t_start + params.sample_s * np.arange(1, len(samples) + 1)
+        remaining = self.sim.remaining_fraction
+        rows = np.hstack([samples, np.tile(remaining, (len(samples), 1))])
+        self._history = np.vstack([self._history, rows])[-params.history:]
+        observation = self._history.ravel().copy()
+
+        f = safety(self.envelope, rs, t_samples - self._clearing_s, samples)
+        counted = ~np.isnan(f)
+        reward = (rs.c1 * voltage_shortfall(self.envelope, t_end - self._clearing_s, samples[-1])
+                  - rs.c2 * float(shed_mw.sum()) / self._base_mva - rs.c3 * n_invalid - penalty)
+        terminated = False
+        if status != "ok" and status != "lost synchronism" or np.isnan(samples).any():
+            reward, terminated = rs.unstable_reward, True
+        elif (t_end > self._clearing_s + rs.unstable_after_clearing_s + 1e-9
+              and np.any(samples[-1] < rs.unstable_v_pu)):
+            reward, terminated = rs.unstable_reward, True
+        truncated = not terminated and self._control >= self._n_controls
+        info = {
+            "t_s": t_end,
+            "safety": float(f[counted].sum()),
+            "safety_min": float(f[counted].min()) if counted.any() else math.inf,
+            "violation": bool(np.any(f[counted] < 0.0)),
+            "shed_mw": shed_mw,
+            "status": status,
+        }
+        return observation, float(reward), terminated, truncated, info
+
+
+def make_env(config_path: str | Path = "config/config.yaml", which: str = "training"
+             ) -> LoadSheddingEnv:
+    """The environment of a configuration file (the entry point of ENV_ID)."""
+    from safeshed.case.build import make_case
+    from safeshed.config import load_config
+
+    config = load_config([config_path])
+    source = str(config_path)
+    return LoadSheddingEnv(make_case(config, source), parse_settings(config, source),
+                           Envelope.from_config(config, source),
+                           RewardSpec.from_config(config, source),
+                           EnvironmentSettings.from_config(config, source),
+                           tasks_from_config(config, which, source))
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=ENV_ID, entry_point="safeshed.rl.env:make_env")

@@ -1,0 +1,70 @@
+"""Reward (paper, eq. 1) and safety function (paper, eq. 2) of the load-shedding task.
+
+Both read the recovery envelope of the configuration: window k runs from after_clearing_s[k]
+(exclusive) to after_clearing_s[k + 1] (inclusive) after the fault is cleared at T_pf, and
+asks for |V| >= min_v_pu[k]. The safety function is the envelope written as one smooth
+inequality per window: f = r_k^2 - max_i (V_i - c_k)^2 with c_k and r_k the centre and
+half-width of [min_v_pu[k], max_v_pu], so f >= 0 exactly when every observed voltage lies in
+that band (0.4^2 - max (V - 1.1)^2 for the first window, as in the paper).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from safeshed.errors import InputError
+from safeshed.sim.report import Envelope
+
+
+@dataclass(frozen=True)
+class RewardSpec:
+    c1: float  # weight of the voltage shortfall
+    c2: float  # weight of the load shed, per pu on the system base
+    c3: float  # weight of an invalid action
+    pre_fault_penalty: float  # per nonzero action requested before the fault
+    unstable_reward: float  # reward of the step that ends an unrecovered episode
+    unstable_after_clearing_s: float  # from T_pf + this on, any |V| below ...
+    unstable_v_pu: float  # ... ends the episode with unstable_reward
+    action_tolerance: float  # |a| above this counts as a request to shed
+    max_v_pu: float  # upper edge of the safe band in the safety function
+
+    @classmethod
+    def from_config(cls, config: dict, source: str = "config") -> RewardSpec:
+        section = config.get("reward")
+        if not isinstance(section, dict):
+            raise InputError("missing", file=source, field="reward")
+        values = {}
+        for name in cls.__dataclass_fields__:
+            value = section.get(name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise InputError("must be a number", file=source, field=f"reward.{name}", value=value)
+            values[name] = float(value)
+        return cls(**values)
+
+
+def thresholds(envelope: Envelope, t_after_s: np.ndarray) -> np.ndarray:
+    """Envelope voltage of each time after clearing; NaN up to clearing itself."""
+    window = envelope.window_of(np.asarray(t_after_s, dtype=float))
+    levels = np.asarray(envelope.min_v_pu)
+    return np.where(window >= 0, levels[np.maximum(window, 0)], np.nan)
+
+
+def voltage_shortfall(envelope: Envelope, t_after_s: float, v_pu: np.ndarray) -> float:
+    """Sum over buses of min(V - threshold, 0); 0 up to clearing (during the fault)."""
+    threshold = thresholds(envelope, np.array([t_after_s]))[0]
+    if np.isnan(threshold):
+        return 0.0
+    return float(np.minimum(np.asarray(v_pu) - threshold, 0.0).sum())
+
+
+def safety(envelope: Envelope, spec: RewardSpec, t_after_s: np.ndarray, v_pu: np.ndarray
+           ) -> np.ndarray:
+    """f at each sample (rows of v_pu: samples, columns: observed buses); NaN up to clearing."""
+    low = thresholds(envelope, t_after_s)
+    centre = 0.5 * (low + spec.max_v_pu)
+    half = 0.5 * (spec.max_v_pu - low)
+    worst = np.max((np.asarray(v_pu) - centre[:, None]) ** 2, axis=1)
+    return half**2 - worst
