@@ -14,6 +14,8 @@ CASE = f"{RESULTS}/case/{config['case']['name']}"
 
 include: "workflow/rules/case.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/faults.smk"
+include: "workflow/rules/train.smk"
 
 
 rule all:
@@ -22,3 +24,4 @@ rule all:
         f"{CASE}_powerflow_buses.csv",
         f"{CASE}_powerflow_generators.csv",
         no_control_targets(),
+        train_targets(),

@@ -105,6 +105,34 @@ faults:
   evaluation:
     - {bus: 4, duration_s: 0.15}
     - {bus: 7, duration_s: 0.15}
+  # Generalisation grid: every bus without a generator x these durations.
+  grid:
+    durations_s: [0.05, 0.1, 0.15]
+
+# ARS V2-t (Mania et al. 2018) with the authors' 39-bus settings; safe ARS adds lambda.
+ars:
+  iterations: 500
+  directions: 16          # N
+  top_directions: 8       # b
+  step_size: 1.0          # alpha
+  noise: 2.0              # nu
+  decay: 0.995            # of alpha and nu, per iteration
+  hidden: [32, 32]        # tanh MLP without biases; [] is the linear policy
+  normalize_observations: true
+  init_scale: 0.0         # initial weights ~ N(0, init_scale^2); 0: all zero
+  lambda_init: 1.0        # not given by the paper
+  lambda_min: 1.0e-3
+  lambda_max: 1000.0
+  lambda_step: 1.0        # eta of the dual-gradient rule
+  checkpoint_every: 10
+
+# Training methods: the key is the {method} wildcard of results/train/{method}/seed{seed}/.
+methods:
+  ars: {safe: false}
+  sars: {safe: true, lambda_rule: heuristic}
+  sars_dual: {safe: true, lambda_rule: dual_gradient}
+
+seeds: [0, 1, 2, 3, 4]
 
 # Faults whose no-control trajectories the workflow writes (results/no_control/).
 no_control_faults:

@@ -4,3 +4,16 @@
 # mixes with a full one.
 results_dir: results/smoke
 logs_dir: logs/smoke
+faults:
+  training:
+    buses: [4]
+    durations_s: [0.0, 0.15]
+  grid:
+    durations_s: [0.1]
+ars:
+  iterations: 2
+  directions: 2
+  top_directions: 1
+  hidden: [8]
+  checkpoint_every: 1
+seeds: [0]

@@ -3,7 +3,7 @@ description: Configuration of the safeshed workflow (config/config.yaml; see con
 type: object
 additionalProperties: false
 required: [results_dir, logs_dir, case, simulation, envelope, reward, environment, faults,
-           no_control_faults]
+           ars, methods, seeds, no_control_faults]
 properties:
   results_dir:
     type: string
@@ -142,8 +142,14 @@ properties:
   faults:
     type: object
     additionalProperties: false
-    required: [training, evaluation]
+    required: [training, evaluation, grid]
     properties:
+      grid:
+        type: object
+        additionalProperties: false
+        required: [durations_s]
+        properties:
+          durations_s: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
       training:
         type: object
         additionalProperties: false
@@ -160,6 +166,43 @@ properties:
           properties:
             bus: {type: integer, minimum: 1}
             duration_s: {type: number, minimum: 0}
+  ars:
+    type: object
+    additionalProperties: false
+    required: [iterations, directions, top_directions, step_size, noise, decay, hidden,
+               normalize_observations, init_scale, lambda_init, lambda_min, lambda_max,
+               lambda_step, checkpoint_every]
+    properties:
+      iterations: {type: integer, minimum: 1}
+      directions: {type: integer, minimum: 1}
+      top_directions: {type: integer, minimum: 1}
+      step_size: {type: number, exclusiveMinimum: 0}
+      noise: {type: number, exclusiveMinimum: 0}
+      decay: {type: number, exclusiveMinimum: 0, maximum: 1}
+      hidden: {type: array, items: {type: integer, minimum: 1}}
+      normalize_observations: {type: boolean}
+      init_scale: {type: number, minimum: 0}
+      lambda_init: {type: number, exclusiveMinimum: 0}
+      lambda_min: {type: number, minimum: 0}
+      lambda_max: {type: number, exclusiveMinimum: 0}
+      lambda_step: {type: number, minimum: 0}
+      checkpoint_every: {type: integer, minimum: 1}
+  methods:
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [safe]
+      properties:
+        safe: {type: boolean}
+        lambda_rule: {enum: [heuristic, dual_gradient]}
+  seeds:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 0}
   no_control_faults:
     type: array
     items:

@@ -1,0 +1,60 @@
+"""Fault sets: training tasks, evaluation faults and the generalisation grid, as CSV files."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from safeshed.atomic import write_text
+from safeshed.case.artifact import Case
+from safeshed.errors import InputError
+from safeshed.rl.env import Task, tasks_from_config
+
+
+def grid_tasks(config: dict, case: Case) -> list[Task]:
+    """Every bus without a generator x every configured grid duration."""
+    net = case.network
+    generator_buses = {int(net.bus[b]) for b in net.gen_bus}
+    durations = config["faults"]["grid"]["durations_s"]
+    return [Task(int(b), float(d)) for b in net.bus if int(b) not in generator_buses
+            for d in durations]
+
+
+def check_tasks(tasks: list[Task], case: Case, source: str) -> None:
+    known = {int(b) for b in case.network.bus}
+    for task in tasks:
+        if task.bus not in known:
+            raise InputError("is not a bus of the case", file=source, field="faults.bus",
+                             value=task.bus)
+        if task.duration_s < 0:
+            raise InputError("must be >= 0", file=source, field="faults.duration_s",
+                             value=task.duration_s)
+
+
+def write_tasks(tasks: list[Task], path: Path) -> None:
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["bus", "duration_s"])
+    for task in tasks:
+        writer.writerow([task.bus, repr(task.duration_s)])
+    write_text(path, out.getvalue())
+
+
+def read_tasks(path: Path) -> list[Task]:
+    from safeshed.case.tables import Column, read_csv
+
+    rows = read_csv(Path(path), (Column("bus", int), Column("duration_s")))
+    return [Task(r["bus"], r["duration_s"]) for r in rows]
+
+
+def write_fault_sets(config: dict, case: Case, training: Path, evaluation: Path, grid: Path,
+                     source: str = "config") -> dict[str, list[Task]]:
+    sets = {"training": tasks_from_config(config, "training", source),
+            "evaluation": tasks_from_config(config, "evaluation", source),
+            "grid": grid_tasks(config, case)}
+    for tasks in sets.values():
+        check_tasks(tasks, case, source)
+    for name, path in (("training", training), ("evaluation", evaluation), ("grid", grid)):
+        write_tasks(sets[name], path)
+    return sets

@@ -1,0 +1,98 @@
+"""Stage ``train``: one method and seed, from configuration to policy, log and parameters."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from safeshed.atomic import atomic_path, write_text
+from safeshed.errors import InputError
+from safeshed.rl.ars import ARSArgs, State, train
+from safeshed.rl.env import Task
+from safeshed.rl.policy import layer_shapes
+from safeshed.rl.problem import LoadSheddingProblem
+
+POLICY_FORMAT = "safeshed-policy"
+
+
+def ars_args(config: dict, method: str, seed: int, source: str = "config") -> ARSArgs:
+    """ARSArgs of ``method`` (a key of config['methods']) with ``seed``."""
+    methods = config.get("methods", {})
+    if method not in methods:
+        raise InputError(f"unknown method; configured: {sorted(methods)}", file=source,
+                         field="methods", value=method)
+    values = dict(config["ars"], **methods[method], seed=seed)
+    values["hidden"] = tuple(values["hidden"])
+    names = {f.name for f in dataclasses.fields(ARSArgs)}
+    unknown = sorted(set(values) - names)
+    if unknown:
+        raise InputError(f"unknown ARS settings {unknown}", file=source, field="ars")
+    args = ARSArgs(**values)
+    args.check()
+    return args
+
+
+def save_policy(path: Path, args: ARSArgs, state: State, problem: LoadSheddingProblem) -> None:
+    mean, std = state.normaliser.mean_std()
+    meta = {"format": POLICY_FORMAT, "version": 1, "args": dataclasses.asdict(args),
+            "obs_dim": problem.obs_dim, "act_dim": problem.act_dim,
+            "iterations": state.iteration, "lambda": state.lam}
+    with atomic_path(path) as tmp:
+        with tmp.open("wb") as handle:
+            np.savez(handle, theta=state.theta, obs_mean=mean, obs_std=std,
+                     meta_json=np.array(json.dumps(meta)))
+
+
+def load_policy(path: Path, obs_dim: int, act_dim: int) -> tuple[np.ndarray, np.ndarray,
+                                                                  np.ndarray, dict]:
+    """(theta, obs_mean, obs_std, meta) of a policy file made for these dimensions."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            theta, mean, std = data["theta"], data["obs_mean"], data["obs_std"]
+            meta = json.loads(str(data["meta_json"]))
+    except Exception as exc:  # damaged zip, missing entry or bad JSON alike
+        raise InputError(f"not a readable policy file ({exc})", file=path) from None
+    if meta.get("format") != POLICY_FORMAT:
+        raise InputError("not a policy file", file=path, field="format", value=meta.get("format"))
+    shapes = layer_shapes(obs_dim, act_dim, tuple(meta["args"]["hidden"]))
+    if (meta["obs_dim"], meta["act_dim"]) != (obs_dim, act_dim) or \
+            theta.size != sum(a * b for a, b in shapes) or mean.shape != (obs_dim,):
+        raise InputError(f"was made for {meta['obs_dim']} observations and {meta['act_dim']} "
+                         f"actions, not {obs_dim} and {act_dim}", file=path, field="obs_dim",
+                         value=meta["obs_dim"])
+    return theta, mean, std, meta
+
+
+def train_policy(config: dict, method: str, seed: int, tasks: list[Task], policy_path: Path,
+                 log_path: Path, params_path: Path, checkpoint: Path, n_jobs: int,
+                 source: str = "config", progress: bool = False) -> State:
+    args = ars_args(config, method, seed, source)
+    problem = LoadSheddingProblem.from_config(config, tasks)
+    logger = logging.getLogger("safeshed.train")
+
+    def log_line(row: dict) -> None:
+        logger.info("iteration %d: return %.1f (top %.1f), lambda %.3g, violations %.2f, "
+                    "%.1f rollouts/s, per task %s", row["iteration"], row["return_mean"],
+                    row["return_top"], row["lambda"], row["violation_fraction"],
+                    row["rollouts_per_s"], [round(r, 1) for r in row["per_task_reward"]])
+
+    state = train(args, problem, n_jobs=n_jobs, checkpoint=checkpoint, progress=progress,
+                  on_iteration=log_line)
+    save_policy(policy_path, args, state, problem)
+    table = pd.DataFrame([{k: v for k, v in row.items() if k != "per_task_reward"}
+                          for row in state.log])
+    for k, task in enumerate(tasks):
+        table[f"reward_bus{task.bus}_{task.duration_s}s"] = [r["per_task_reward"][k]
+                                                             for r in state.log]
+    with atomic_path(log_path) as tmp:
+        table.to_csv(tmp, index=False, float_format="%.10g")
+    write_text(params_path, json.dumps({"method": method, "seed": seed,
+                                        "args": dataclasses.asdict(args),
+                                        "tasks": [dataclasses.asdict(t) for t in tasks]},
+                                       indent=2) + "\n")
+    return state

@@ -1,0 +1,85 @@
+"""Training on the grid task: a tiny run end to end, its files, and bad policy files."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from safeshed.case.build import make_case
+from safeshed.errors import InputError
+from safeshed.rl.env import Task
+from safeshed.rl.faults import read_tasks, write_fault_sets
+from safeshed.rl.problem import LoadSheddingProblem
+from safeshed.rl.training import ars_args, load_policy, train_policy
+
+
+@pytest.fixture(scope="module")
+def tiny_config(project_config):
+    config = copy.deepcopy(project_config)
+    config["ars"].update(iterations=2, directions=2, top_directions=1, hidden=[4],
+                         checkpoint_every=1)
+    return config
+
+
+def test_tiny_training_writes_policy_log_and_params(tmp_path, tiny_config):
+    tasks = [Task(4, 0.0), Task(4, 0.15)]
+    out = {name: tmp_path / name for name in ("policy.npz", "log.csv", "params.json",
+                                              "ckpt.npz")}
+    state = train_policy(tiny_config, "sars", 0, tasks, out["policy.npz"], out["log.csv"],
+                         out["params.json"], out["ckpt.npz"], n_jobs=1)
+    theta, mean, std, meta = load_policy(out["policy.npz"], 70, 3)
+    np.testing.assert_array_equal(theta, state.theta)
+    assert meta["args"]["safe"] and std.shape == (70,)
+    header = out["log.csv"].read_text().splitlines()[0]
+    assert "lambda" in header and "reward_bus4_0.15s" in header
+
+
+def test_rollouts_are_deterministic_episodes(tiny_config):
+    problem = LoadSheddingProblem.from_config(tiny_config, [Task(4, 0.15)])
+
+    def policy(obs):
+        return np.tanh(obs[-7:-4] - 1.0)
+
+    first = problem.rollout(policy, Task(4, 0.15))
+    second = problem.rollout(policy, Task(4, 0.15))
+    assert (first.reward, first.safety, first.violated, first.obs_count) == (
+        second.reward, second.safety, second.violated, second.obs_count)
+    np.testing.assert_array_equal(first.obs_sum, second.obs_sum)
+    assert first.obs_count > 1
+
+
+def test_unknown_method_and_bad_policy_file(tmp_path, tiny_config):
+    with pytest.raises(InputError, match="unknown method"):
+        ars_args(tiny_config, "ppo", 0)
+    bad = tmp_path / "policy.npz"
+    bad.write_bytes(b"junk")
+    with pytest.raises(InputError, match="not a readable policy file"):
+        load_policy(bad, 70, 3)
+
+
+def test_policy_for_other_dimensions_is_refused(tmp_path, tiny_config):
+    paths = [tmp_path / n for n in ("p.npz", "l.csv", "j.json", "c.npz")]
+    train_policy(tiny_config, "ars", 0, [Task(4, 0.0)], *paths, n_jobs=1)
+    with pytest.raises(InputError, match="made for 70 observations"):
+        load_policy(paths[0], 7, 3)
+
+
+def test_fault_sets(tmp_path, project_config):
+    case = make_case(project_config)
+    paths = [tmp_path / n for n in ("training.csv", "evaluation.csv", "grid.csv")]
+    sets = write_fault_sets(project_config, case, *paths)
+    assert read_tasks(paths[0]) == sets["training"] and len(sets["training"]) == 9
+    assert read_tasks(paths[1]) == [Task(4, 0.15), Task(7, 0.15)]
+    grid = read_tasks(paths[2])
+    assert {t.bus for t in grid}.isdisjoint({30, 31, 32, 33, 34, 35, 36, 37, 38, 39})
+    assert len(grid) == 33 * 3
+
+
+def test_unknown_bus_in_a_fault_set_is_refused(tmp_path, project_config):
+    config = copy.deepcopy(project_config)
+    config["faults"]["training"]["buses"] = [4, 99]
+    with pytest.raises(InputError, match="value 99"):
+        write_fault_sets(config, make_case(config), *(tmp_path / n for n in "abc"))
+    assert not any(tmp_path.iterdir())

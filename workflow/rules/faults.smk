@@ -1,0 +1,19 @@
+# Stage 3: fault sets. Training tasks, evaluation faults and the generalisation grid.
+
+
+rule faults:
+    input:
+        case=f"{CASE}.npz",
+    output:
+        training=f"{RESULTS}/faults/training.csv",
+        evaluation=f"{RESULTS}/faults/evaluation.csv",
+        grid=f"{RESULTS}/faults/grid.csv",
+    params:
+        faults=config["faults"],
+        config=config,
+    log:
+        f"{LOGS}/faults.log",
+    benchmark:
+        f"{LOGS}/faults.benchmark.tsv"
+    script:
+        "../scripts/faults.py"

@@ -1,0 +1,13 @@
+"""Snakemake script of rule faults: a thin call into the package."""
+
+import logging
+from pathlib import Path
+
+from safeshed.case.artifact import load_case
+from safeshed.rl.faults import write_fault_sets
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, filemode="w")
+sets = write_fault_sets(snakemake.params.config, load_case(snakemake.input.case),
+                        Path(snakemake.output.training), Path(snakemake.output.evaluation),
+                        Path(snakemake.output.grid), source="config/config.yaml")
+logging.info("fault sets: %s", {name: len(tasks) for name, tasks in sets.items()})

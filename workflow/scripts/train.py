@@ -1,0 +1,14 @@
+"""Snakemake script of rule train: a thin call into the package."""
+
+import logging
+from pathlib import Path
+
+from safeshed.rl.faults import read_tasks
+from safeshed.rl.training import train_policy
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, filemode="w")
+train_policy(snakemake.params.config, snakemake.wildcards.method, int(snakemake.wildcards.seed),
+             read_tasks(Path(snakemake.input.tasks)), Path(snakemake.output.policy),
+             Path(snakemake.output.log_csv), Path(snakemake.output.params),
+             Path(snakemake.params.checkpoint), n_jobs=snakemake.threads,
+             source="config/config.yaml")
