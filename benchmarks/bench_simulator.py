@@ -21,14 +21,16 @@ from safeshed.sim.settings import parse_settings
 from safeshed.sim.simulator import Fault, Simulator
 
 
-def median_s(fn, runs: int) -> float:
-    fn()  # warm-up: compilation and caches
+def timed(fn, runs: int) -> tuple[float, float]:
+    """(median, minimum) wall time of fn after a warm-up run (compilation, caches); the
+    minimum is the figure least disturbed by other load on the machine."""
+    fn()
     times = []
     for _ in range(runs):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return statistics.median(times), min(times)
 
 
 def main() -> None:
@@ -51,11 +53,12 @@ def main() -> None:
     def trajectory() -> None:
         sim.simulate(fault)
 
-    t_episode = median_s(episode, args.runs)
-    t_trajectory = median_s(trajectory, args.runs)
+    t_episode, t_episode_min = timed(episode, args.runs)
+    t_trajectory, _ = timed(trajectory, args.runs)
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"episode (environment path), median of {args.runs}: {t_episode * 1e3:.1f} ms "
-          f"({t_episode / (n_control * per_control) * 1e6:.1f} us per 5-ms step)")
+          f"({t_episode / (n_control * per_control) * 1e6:.1f} us per 5-ms step); "
+          f"minimum {t_episode_min * 1e3:.1f} ms")
     print(f"simulate() with full trajectories, median of {args.runs}: {t_trajectory * 1e3:.1f} ms")
     print(f"peak resident memory of this process: {peak_mib:.0f} MiB")
     print("target: <= 5 ms per episode (aim 2 ms)")
@@ -80,7 +83,7 @@ def main() -> None:
                   horizon_s=settings.horizon_s, step_s=settings.step_s)
         t_andes = time.perf_counter() - start
     sim_static = Simulator(sim.case, settings.with_(motors=False, fault_x_pu=1e-4))
-    t_static = median_s(lambda: sim_static.simulate(fault), args.runs)
+    t_static, _ = timed(lambda: sim_static.simulate(fault), args.runs)
     print(f"ANDES, one run, motors as static loads, fault x = 1e-4 pu: {t_andes * 1e3:.0f} ms; "
           f"safeshed on the same scenario: {t_static * 1e3:.1f} ms "
           f"(ANDES / safeshed = {t_andes / t_static:.0f})")

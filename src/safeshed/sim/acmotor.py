@@ -301,7 +301,10 @@ def _motor_admittance(v_mag_pu, cst, state, freq_dev_pu):
     fq = 1.0 + cst[C_KQF] * freq_dev_pu
     region = int(state[S_REGION])
     ga, ba, dga, dba = _part_admittance(v_mag_pu, cst, region, state[S_RUN_A], fp, fq)
-    gb, bb, dgb, dbb = _part_admittance(v_mag_pu, cst, region, state[S_RUN_B], fp, fq)
+    if state[S_RUN_B] == state[S_RUN_A]:  # the same curve: spare its power-law evaluations
+        gb, bb, dgb, dbb = ga, ba, dga, dba
+    else:
+        gb, bb, dgb, dbb = _part_admittance(v_mag_pu, cst, region, state[S_RUN_B], fp, fq)
     wa = (1.0 - cst[C_FRST]) * state[S_FTH_A]
     wb = cst[C_FRST] * state[S_FTH_B]
     k = cst[C_CMS] * state[S_FON] * state[S_KUV] * state[S_KCON]
@@ -331,10 +334,11 @@ def acmotor_current(v, cst, state, freq_dev_pu):
 
 
 @njit(cache=True)
-def acmotor_current_jacobian(v, cst, state, freq_dev_pu):
-    """Real 2x2 block dI/d(Vr, Vi) of ``acmotor_current`` (models.md 7.2 Method B).
+def acmotor_current_and_jacobian(v, cst, state, freq_dev_pu):
+    """``acmotor_current`` and its real 2x2 block dI/d(Vr, Vi) (models.md 7.2 Method B)
+    from one evaluation of the motor curves, for the network Newton iteration.
 
-    Returns (dRe I/dVr, dRe I/dVi, dIm I/dVr, dIm I/dVi), with everything frozen as in
+    Returns (I, dRe I/dVr, dRe I/dVi, dIm I/dVr, dIm I/dVi), with everything frozen as in
     ``acmotor_current``.
     """
     v_mag = abs(v)
@@ -344,7 +348,15 @@ def acmotor_current_jacobian(v, cst, state, freq_dev_pu):
     if v_mag > 0.0:
         d_vr += v * dy * (v.real / v_mag)
         d_vi += v * dy * (v.imag / v_mag)
-    return d_vr.real, d_vi.real, d_vr.imag, d_vi.imag
+    return y * v, d_vr.real, d_vi.real, d_vr.imag, d_vi.imag
+
+
+@njit(cache=True)
+def acmotor_current_jacobian(v, cst, state, freq_dev_pu):
+    """Real 2x2 block dI/d(Vr, Vi) of ``acmotor_current``: (dRe I/dVr, dRe I/dVi,
+    dIm I/dVr, dIm I/dVi)."""
+    _, d_rr, d_ri, d_ir, d_ii = acmotor_current_and_jacobian(v, cst, state, freq_dev_pu)
+    return d_rr, d_ri, d_ir, d_ii
 
 
 @njit(cache=True)
@@ -383,7 +395,10 @@ def acmotor_derivatives(v_mag_pu, cst, state, f_bus_pu, out):
     fq = 1.0 + cst[C_KQF] * (state[S_FM] - 1.0)
     region = int(state[S_REGION])
     heat_a = _part_current_sq(v_mag_pu, cst, region, state[S_RUN_A], fp, fq) * cst[C_RSTALL]
-    heat_b = _part_current_sq(v_mag_pu, cst, region, state[S_RUN_B], fp, fq) * cst[C_RSTALL]
+    if state[S_RUN_B] == state[S_RUN_A]:  # the same curve, as in _motor_admittance
+        heat_b = heat_a
+    else:
+        heat_b = _part_current_sq(v_mag_pu, cst, region, state[S_RUN_B], fp, fq) * cst[C_RSTALL]
     _, out[S_THA] = lag(state[S_THA], heat_a, cst[C_TTH])
     _, out[S_THB] = lag(state[S_THB], heat_b, cst[C_TTH])
 

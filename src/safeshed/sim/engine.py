@@ -81,11 +81,15 @@ FAULT_Y, FAULT_BUS, FAULT_ON = 0, 1, 2
 ZS_P_I, ZS_P_P, ZS_Q_I, ZS_Q_P = 0, 1, 2, 3
 
 
+# A compiled function that takes the Model updates the reference count of every array in it
+# on entry and exit (about 0.3 us, the cost of a whole motor evaluation), so helpers called
+# several times per step take the few arrays they use instead.
+
 # ---- views of the flat state vector ---------------------------------------------------------
 @njit(cache=True)
-def _view(x, m, which, n_states):
-    start = m.offsets[which]
-    stop = m.offsets[which + 1]
+def _view(x, offsets, which, n_states):
+    start = offsets[which]
+    stop = offsets[which + 1]
     return x[start:stop].reshape((stop - start) // n_states, n_states)
 
 
@@ -165,37 +169,37 @@ def _zs_current(v, s0, v0, frac, vbreak):
 
 
 @njit(cache=True)
-def _nonlinear_injections(m, mo_x, nl_v, with_jacobian):
-    """Injections J (into the network) at the nonlinear buses and, optionally, dJ/dV blocks."""
+def _nonlinear_injections(m, mo_x, nl_v):
+    """Injections J (into the network) at the nonlinear buses and their dJ/dV blocks.
+
+    Both come from one evaluation of each load's curves; the blocks of the last (converged)
+    Newton iterate go unused, which costs less than evaluating the curves again for them.
+    """
     n_nl = m.nl_bus.shape[0]
     for s in range(n_nl):
         m.nl_j[s] = 0.0
-    if with_jacobian:
-        m.nl_jac[:, :, :] = 0.0
+    m.nl_jac[:, :, :] = 0.0
     for r in range(m.mo_cst.shape[0]):
         s = m.mo_slot[r]
-        v = nl_v[s]
         fdev = mo_x[r, am.S_FM] - 1.0
         ya = complex(m.mo_cst[r, am.C_YA_RE], m.mo_cst[r, am.C_YA_IM])
-        m.nl_j[s] += ya * v - am.acmotor_current(v, m.mo_cst[r], m.mo_state[r], fdev)
-        if with_jacobian:
-            d_rr, d_ri, d_ir, d_ii = am.acmotor_current_jacobian(v, m.mo_cst[r], m.mo_state[r],
-                                                                 fdev)
-            m.nl_jac[s, 0, 0] += ya.real - d_rr
-            m.nl_jac[s, 0, 1] += -ya.imag - d_ri
-            m.nl_jac[s, 1, 0] += ya.imag - d_ir
-            m.nl_jac[s, 1, 1] += ya.real - d_ii
+        cur, d_rr, d_ri, d_ir, d_ii = am.acmotor_current_and_jacobian(
+            nl_v[s], m.mo_cst[r], m.mo_state[r], fdev)
+        m.nl_j[s] += ya * nl_v[s] - cur
+        m.nl_jac[s, 0, 0] += ya.real - d_rr
+        m.nl_jac[s, 0, 1] += -ya.imag - d_ri
+        m.nl_jac[s, 1, 0] += ya.imag - d_ir
+        m.nl_jac[s, 1, 1] += ya.real - d_ii
     for r in range(m.zs_slot.shape[0]):
         s = m.zs_slot[r]
         fon = 1.0 if m.zs_ctrl[r] < 0 else m.ctrl_fon[m.zs_ctrl[r]]
         cur, d_vr, d_vi = _zs_current(nl_v[s], m.zs_s0[r], m.zs_v0[r], m.zs_frac[r],
                                       m.zs_vbreak)
         m.nl_j[s] -= fon * cur
-        if with_jacobian:
-            m.nl_jac[s, 0, 0] -= fon * d_vr.real
-            m.nl_jac[s, 0, 1] -= fon * d_vi.real
-            m.nl_jac[s, 1, 0] -= fon * d_vr.imag
-            m.nl_jac[s, 1, 1] -= fon * d_vi.imag
+        m.nl_jac[s, 0, 0] -= fon * d_vr.real
+        m.nl_jac[s, 0, 1] -= fon * d_vi.real
+        m.nl_jac[s, 1, 0] -= fon * d_vr.imag
+        m.nl_jac[s, 1, 1] -= fon * d_vi.imag
 
 
 @njit(cache=True)
@@ -241,9 +245,9 @@ def solve_network(m, x):
     The other buses' voltages follow from the same injections (``all_voltages``); only the
     ports are needed to advance the states. Returns False when the Newton iteration fails.
     """
-    gr = _view(x, m, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m, OFF_GC, mc.GENCLS_N_STATES)
-    mo_x = _view(x, m, OFF_MO, am.N_CONT)
+    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
+    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
     mc.genrou_norton(gr, m.gr_p, m.base_mva, m.i_gr)
     mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
     z = m.z
@@ -273,14 +277,13 @@ def solve_network(m, x):
         nl_v[s] = acc
     converged = False
     for iteration in range(m.net_max_iter + 1):
-        _nonlinear_injections(m, mo_x, nl_v, False)
+        _nonlinear_injections(m, mo_x, nl_v)
         if _residual(m, v_lin, nl_v) < m.net_tol_pu:
             converged = True
             m.status[ST_NET_ITER_MAX] = max(m.status[ST_NET_ITER_MAX], iteration)
             break
         if iteration == m.net_max_iter:
             break
-        _nonlinear_injections(m, mo_x, nl_v, True)
         _newton_matrix(m)
         if not _solve_real(m.nl_a, m.nl_rhs, 2 * n_nl):
             return False
@@ -327,30 +330,32 @@ def _controls_outputs(m, gr, x):
     for g in range(gr.shape[0]):
         m.efd[g] = m.gr_efd0[g]
         m.pm[g] = m.gr_pm0[g]
-    x_ex = _view(x, m, OFF_EX, ex.IEEET1_N_STATES)
+    x_ex = _view(x, m.offsets, OFF_EX, ex.IEEET1_N_STATES)
     for e in range(x_ex.shape[0]):
         m.efd[m.ex_gen[e]] = x_ex[e, ex.IEEET1_EFD_PU]
     # one block per governor model: kernels passed as arguments would be called indirectly
     out = m.out_buf
     n = m.tg_gen.shape[0]
     _gather_dw(gr, m.tg_gen, m.dw_buf)
-    gv.tgov1_pm(_view(x, m, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, m.dw_buf[:n], m.tg_pref, out[:n])
+    gv.tgov1_pm(_view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, m.dw_buf[:n], m.tg_pref,
+                out[:n])
     for k in range(n):
         m.pm[m.tg_gen[k]] = out[k]
     n = m.g1_gen.shape[0]
     _gather_dw(gr, m.g1_gen, m.dw_buf)
-    gv.ieeeg1_pm(_view(x, m, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, m.dw_buf[:n], m.g1_pref,
+    gv.ieeeg1_pm(_view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, m.dw_buf[:n], m.g1_pref,
                  out[:n])
     for k in range(n):
         m.pm[m.g1_gen[k]] = out[k]
     n = m.ga_gen.shape[0]
     _gather_dw(gr, m.ga_gen, m.dw_buf)
-    gv.gast_pm(_view(x, m, OFF_GA, gv.GAST_N_STATES), m.ga_p, m.dw_buf[:n], m.ga_pref, out[:n])
+    gv.gast_pm(_view(x, m.offsets, OFF_GA, gv.GAST_N_STATES), m.ga_p, m.dw_buf[:n], m.ga_pref,
+               out[:n])
     for k in range(n):
         m.pm[m.ga_gen[k]] = out[k]
     n = m.sg_gen.shape[0]
     _gather_dw(gr, m.sg_gen, m.dw_buf)
-    gv.ieesgo_pm(_view(x, m, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, m.dw_buf[:n], m.sg_pref,
+    gv.ieesgo_pm(_view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, m.dw_buf[:n], m.sg_pref,
                  out[:n])
     for k in range(n):
         m.pm[m.sg_gen[k]] = out[k]
@@ -359,44 +364,44 @@ def _controls_outputs(m, gr, x):
 @njit(cache=True)
 def derivatives(m, x, dx):
     """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
-    gr = _view(x, m, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m, OFF_GC, mc.GENCLS_N_STATES)
+    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
     for g in range(gr.shape[0]):
         m.v_gr[g] = m.v[m.gr_bus[g]]
     for g in range(gc.shape[0]):
         m.v_gc[g] = m.v[m.gc_bus[g]]
     _controls_outputs(m, gr, x)
     mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
-                          _view(dx, m, OFF_GR, mc.GENROU_N_STATES))
+                          _view(dx, m.offsets, OFF_GR, mc.GENROU_N_STATES))
     mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva,
-                          _view(dx, m, OFF_GC, mc.GENCLS_N_STATES))
-    x_ex = _view(x, m, OFF_EX, ex.IEEET1_N_STATES)
+                          _view(dx, m.offsets, OFF_GC, mc.GENCLS_N_STATES))
+    x_ex = _view(x, m.offsets, OFF_EX, ex.IEEET1_N_STATES)
     n_ex = x_ex.shape[0]
     if n_ex:
         vt = m.vt_buf[:n_ex]
         for e in range(n_ex):
             vt[e] = abs(m.v_gr[m.ex_gen[e]])
         ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref,
-                              _view(dx, m, OFF_EX, ex.IEEET1_N_STATES))
+                              _view(dx, m.offsets, OFF_EX, ex.IEEET1_N_STATES))
     dw = m.dw_buf
     n = m.tg_gen.shape[0]
     _gather_dw(gr, m.tg_gen, dw)
-    gv.tgov1_derivatives(_view(x, m, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, dw[:n], m.tg_pref,
-                         _view(dx, m, OFF_TG, gv.TGOV1_N_STATES))
+    gv.tgov1_derivatives(_view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, dw[:n], m.tg_pref,
+                         _view(dx, m.offsets, OFF_TG, gv.TGOV1_N_STATES))
     n = m.g1_gen.shape[0]
     _gather_dw(gr, m.g1_gen, dw)
-    gv.ieeeg1_derivatives(_view(x, m, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, dw[:n], m.g1_pref,
-                          _view(dx, m, OFF_G1, gv.IEEEG1_N_STATES))
+    gv.ieeeg1_derivatives(_view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, dw[:n],
+                          m.g1_pref, _view(dx, m.offsets, OFF_G1, gv.IEEEG1_N_STATES))
     n = m.ga_gen.shape[0]
     _gather_dw(gr, m.ga_gen, dw)
-    gv.gast_derivatives(_view(x, m, OFF_GA, gv.GAST_N_STATES), m.ga_p, dw[:n], m.ga_pref,
-                        _view(dx, m, OFF_GA, gv.GAST_N_STATES))
+    gv.gast_derivatives(_view(x, m.offsets, OFF_GA, gv.GAST_N_STATES), m.ga_p, dw[:n], m.ga_pref,
+                        _view(dx, m.offsets, OFF_GA, gv.GAST_N_STATES))
     n = m.sg_gen.shape[0]
     _gather_dw(gr, m.sg_gen, dw)
-    gv.ieesgo_derivatives(_view(x, m, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, dw[:n], m.sg_pref,
-                          _view(dx, m, OFF_SG, gv.IEESGO_N_STATES))
-    mo_x = _view(x, m, OFF_MO, am.N_CONT)
-    mo_dx = _view(dx, m, OFF_MO, am.N_CONT)
+    gv.ieesgo_derivatives(_view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, dw[:n],
+                          m.sg_pref, _view(dx, m.offsets, OFF_SG, gv.IEESGO_N_STATES))
+    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
+    mo_dx = _view(dx, m.offsets, OFF_MO, am.N_CONT)
     for r in range(mo_x.shape[0]):
         # the motor kernels read their continuous states from the state row
         for k in range(am.N_CONT):
@@ -407,12 +412,12 @@ def derivatives(m, x, dx):
 
 
 @njit(cache=True)
-def clip_states(m, x):
+def clip_states(x, offsets, ex_p, tg_p, g1_p, ga_p):
     """Hold limited states inside their limits after an explicit stage (non-windup)."""
-    ex.ieeet1_clip_states(_view(x, m, OFF_EX, ex.IEEET1_N_STATES), m.ex_p)
-    gv.tgov1_clip_states(_view(x, m, OFF_TG, gv.TGOV1_N_STATES), m.tg_p)
-    gv.ieeeg1_clip_states(_view(x, m, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p)
-    gv.gast_clip_states(_view(x, m, OFF_GA, gv.GAST_N_STATES), m.ga_p)
+    ex.ieeet1_clip_states(_view(x, offsets, OFF_EX, ex.IEEET1_N_STATES), ex_p)
+    gv.tgov1_clip_states(_view(x, offsets, OFF_TG, gv.TGOV1_N_STATES), tg_p)
+    gv.ieeeg1_clip_states(_view(x, offsets, OFF_G1, gv.IEEEG1_N_STATES), g1_p)
+    gv.gast_clip_states(_view(x, offsets, OFF_GA, gv.GAST_N_STATES), ga_p)
 
 
 # ---- one step, events, shedding ------------------------------------------------------------
@@ -429,9 +434,9 @@ def _finite(m):
 
 
 @njit(cache=True)
-def _angle_spread(m):
-    gr = _view(m.x, m, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(m.x, m, OFF_GC, mc.GENCLS_N_STATES)
+def _angle_spread(x, offsets):
+    gr = _view(x, offsets, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(x, offsets, OFF_GC, mc.GENCLS_N_STATES)
     lo = math.inf
     hi = -math.inf
     for g in range(gr.shape[0]):
@@ -468,20 +473,20 @@ def step(m):
     derivatives(m, x, m.k1)
     for i in range(x.shape[0]):
         x[i] = m.x_n[i] + h * m.k1[i]
-    clip_states(m, x)
+    clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
     if not solve_network(m, x):
         return _fail(m, NETWORK_FAILED)
     derivatives(m, x, m.k2)
     for i in range(x.shape[0]):
         x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.k2[i])
-    clip_states(m, x)
+    clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
     if not solve_network(m, x):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m):
         return _fail(m, DIVERGED)
     m.status[ST_STEP] += 1
     # post-step: bus frequencies from the angle change, then the motors' discrete logic
-    mo_x = _view(x, m, OFF_MO, am.N_CONT)
+    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
     for s in range(m.nl_bus.shape[0]):
         theta = math.atan2(m.v[m.nl_bus[s]].imag, m.v[m.nl_bus[s]].real)
         d = theta - m.theta_prev[s]
@@ -500,7 +505,7 @@ def step(m):
             mo_x[r, k] = m.mo_state[r, k]
     if changed and not resolve(m):
         return False
-    if _angle_spread(m) > m.sync_limit_rad:
+    if _angle_spread(x, m.offsets) > m.sync_limit_rad:
         if m.status[ST_SYNC_LOST_STEP] < 0:
             m.status[ST_SYNC_LOST_STEP] = m.status[ST_STEP]
         if m.stop_on_sync_loss:
