@@ -134,6 +134,13 @@ methods:
 
 seeds: [0, 1, 2, 3, 4]
 
+# Where the rollouts of a training run: joblib backend 'loky' (processes on this machine),
+# 'threading', 'dask' (dask_scheduler: address of a distributed scheduler; empty starts a
+# local cluster) or 'ray' (an existing Ray cluster). Results do not depend on it.
+parallel:
+  backend: loky
+  dask_scheduler: ""
+
 # Faults whose no-control trajectories the workflow writes (results/no_control/).
 no_control_faults:
   - {bus: 4, duration_s: 0.15}

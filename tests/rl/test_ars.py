@@ -130,3 +130,16 @@ def test_standard_ars_has_no_lambda():
 def test_bad_settings_are_named(changes, field):
     with pytest.raises(InputError, match=field.replace(".", r"\.")):
         train(replace(LQR_ARGS, **changes), double_integrator())
+
+
+def test_same_policy_on_a_local_dask_cluster():
+    distributed = pytest.importorskip("distributed")
+    problem = double_integrator()
+    args = replace(LQR_ARGS, iterations=3, hidden=(4,), normalize_observations=True,
+                   init_scale=0.1)
+    reference = train(args, problem, n_jobs=1)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster), joblib.parallel_config(backend="dask"):
+        on_dask = train(args, problem, n_jobs=2)
+    np.testing.assert_array_equal(reference.theta, on_dask.theta)

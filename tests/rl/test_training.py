@@ -83,3 +83,17 @@ def test_unknown_bus_in_a_fault_set_is_refused(tmp_path, project_config):
     with pytest.raises(InputError, match="value 99"):
         write_fault_sets(config, make_case(config), *(tmp_path / n for n in "abc"))
     assert not any(tmp_path.iterdir())
+
+
+def test_backend_comes_from_the_configuration(tmp_path, tiny_config):
+    from safeshed.rl.training import parallel_backend
+
+    paths = [tmp_path / n for n in ("p.npz", "l.csv", "j.json", "c.npz")]
+    loky = train_policy(tiny_config, "ars", 0, [Task(4, 0.0)], *paths, n_jobs=1)
+    threaded_config = dict(tiny_config, parallel={"backend": "threading"})
+    paths2 = [tmp_path / f"t{n}" for n in ("p.npz", "l.csv", "j.json", "c.npz")]
+    threaded = train_policy(threaded_config, "ars", 0, [Task(4, 0.0)], *paths2, n_jobs=2)
+    np.testing.assert_array_equal(loky.theta, threaded.theta)
+    with pytest.raises(InputError, match="parallel.backend"):
+        with parallel_backend(dict(tiny_config, parallel={"backend": "mpi"})):
+            pass

@@ -3,7 +3,7 @@ description: Configuration of the safeshed workflow (config/config.yaml; see con
 type: object
 additionalProperties: false
 required: [results_dir, logs_dir, case, simulation, envelope, reward, environment, faults,
-           ars, methods, seeds, no_control_faults]
+           ars, methods, seeds, parallel, no_control_faults]
 properties:
   results_dir:
     type: string
@@ -203,6 +203,13 @@ properties:
     minItems: 1
     uniqueItems: true
     items: {type: integer, minimum: 0}
+  parallel:
+    type: object
+    additionalProperties: false
+    required: [backend]
+    properties:
+      backend: {enum: [loky, threading, dask, ray]}
+      dask_scheduler: {type: string}
   no_control_faults:
     type: array
     items:

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import logging
+from collections.abc import Iterator
 from pathlib import Path
+
+import joblib
 
 import numpy as np
 import pandas as pd
@@ -68,6 +72,36 @@ def load_policy(path: Path, obs_dim: int, act_dim: int) -> tuple[np.ndarray, np.
     return theta, mean, std, meta
 
 
+@contextlib.contextmanager
+def parallel_backend(config: dict, source: str = "config") -> Iterator[None]:
+    """The joblib backend of config['parallel'] for the rollouts: 'loky' (processes on this
+    machine), 'threading', 'dask' (a distributed scheduler at dask_scheduler, or a local
+    cluster when it is empty) or 'ray' (an existing Ray cluster, ray.init() defaults)."""
+    section = config.get("parallel", {"backend": "loky"})
+    backend = section.get("backend")
+    if backend in ("loky", "threading"):
+        with joblib.parallel_config(backend=backend):
+            yield
+    elif backend == "dask":
+        from distributed import Client
+
+        address = section.get("dask_scheduler") or None
+        with Client(address) if address else Client(processes=True, dashboard_address=None):
+            with joblib.parallel_config(backend="dask"):
+                yield
+    elif backend == "ray":
+        import ray
+        from ray.util.joblib import register_ray
+
+        register_ray()
+        ray.init(ignore_reinit_error=True)
+        with joblib.parallel_config(backend="ray"):
+            yield
+    else:
+        raise InputError("must be loky, threading, dask or ray", file=source,
+                         field="parallel.backend", value=backend)
+
+
 def train_policy(config: dict, method: str, seed: int, tasks: list[Task], policy_path: Path,
                  log_path: Path, params_path: Path, checkpoint: Path, n_jobs: int,
                  source: str = "config", progress: bool = False) -> State:
@@ -81,8 +115,9 @@ def train_policy(config: dict, method: str, seed: int, tasks: list[Task], policy
                     row["return_top"], row["lambda"], row["violation_fraction"],
                     row["rollouts_per_s"], [round(r, 1) for r in row["per_task_reward"]])
 
-    state = train(args, problem, n_jobs=n_jobs, checkpoint=checkpoint, progress=progress,
-                  on_iteration=log_line)
+    with parallel_backend(config, source):
+        state = train(args, problem, n_jobs=n_jobs, checkpoint=checkpoint, progress=progress,
+                      on_iteration=log_line)
     save_policy(policy_path, args, state, problem)
     table = pd.DataFrame([{k: v for k, v in row.items() if k != "per_task_reward"}
                           for row in state.log])

@@ -1,0 +1,50 @@
+"""Rollouts per second of the ARS training loop on 1 and 2 workers, and the wall time of one
+default training (500 iterations x 288 rollouts) projected from them.
+
+Run: python benchmarks/bench_training.py [--iterations 2]
+Each measurement runs whole ARS iterations of the default configuration (16 directions,
+9 training tasks, MLP [32, 32]) after one warm-up iteration (worker start-up, compilation).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+
+import joblib
+
+from safeshed.config import load_config
+from safeshed.rl.ars import train
+from safeshed.rl.env import tasks_from_config
+from safeshed.rl.problem import LoadSheddingProblem
+from safeshed.rl.training import ars_args
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--iterations", type=int, default=2)
+    options = parser.parse_args()
+    config = load_config(["config/config.yaml"])
+    tasks = tasks_from_config(config, "training")
+    problem = LoadSheddingProblem.from_config(config, tasks)
+    args = ars_args(config, "sars", 0)
+    per_iteration = 2 * args.directions * len(tasks)
+    speeds = {}
+    for n_jobs in (1, 2):
+        with joblib.parallel_config(backend="loky"):
+            train(dataclasses.replace(args, iterations=1), problem, n_jobs=n_jobs)  # warm-up
+            start = time.perf_counter()
+            train(dataclasses.replace(args, iterations=options.iterations), problem,
+                  n_jobs=n_jobs)
+            elapsed = time.perf_counter() - start
+        speeds[n_jobs] = options.iterations * per_iteration / elapsed
+        print(f"{n_jobs} worker(s): {speeds[n_jobs]:.1f} rollouts/s")
+    print(f"2-worker speed-up: {speeds[2] / speeds[1]:.2f} (target >= 1.7)")
+    total = args.iterations * per_iteration
+    print(f"one default training ({args.iterations} iterations x {per_iteration} rollouts) on "
+          f"2 workers: about {total / speeds[2] / 60:.0f} min (target <= 6 min)")
+
+
+if __name__ == "__main__":
+    main()
