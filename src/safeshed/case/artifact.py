@@ -7,7 +7,6 @@ provenance are one JSON document in the entry ``meta_json``.
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,7 +14,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from safeshed.atomic import atomic_path
+from safeshed.npzfile import load_npz, save_npz
 from safeshed.case.network import Network
 from safeshed.errors import InputError
 
@@ -51,30 +50,17 @@ def save_case(case: Case, path: str | Path) -> None:
         ybus_data=ybus.data,
         ybus_indices=ybus.indices,
         ybus_indptr=ybus.indptr,
-        meta_json=np.array(json.dumps(meta, sort_keys=True)),
     )
-    with atomic_path(path) as tmp:
-        with tmp.open("wb") as handle:
-            np.savez(handle, **arrays)
+    save_npz(path, arrays, meta)
 
 
 def load_case(path: str | Path) -> Case:
     """Read a case artifact; a missing, foreign or damaged file gives an InputError."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError("case artifact not found", file=path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {key: data[key] for key in data.files}
-        meta = json.loads(str(arrays.pop("meta_json")))
-    except Exception as exc:  # a damaged zip or entry: any of numpy's, zipfile's or json's errors
-        raise InputError(f"not a readable case artifact ({exc})", file=path) from None
-    if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+    arrays, meta = load_npz(path, "case artifact", FORMAT,
+                            tuple(f"net_{n}" for n in _NETWORK_ARRAYS))
+    if meta.get("version") != VERSION:
         raise InputError(f"not a {FORMAT} artifact of version {VERSION}", file=path,
-                         field="format", value=(meta.get("format"), meta.get("version")))
-    missing = [f"net_{n}" for n in _NETWORK_ARRAYS if f"net_{n}" not in arrays]
-    if missing:
-        raise InputError(f"case artifact lacks the arrays {missing}", file=path)
+                         field="version", value=meta.get("version"))
     network = Network(name=meta["name"], base_mva=meta["base_mva"],
                       frequency_hz=meta["frequency_hz"],
                       **{name: arrays[f"net_{name}"] for name in _NETWORK_ARRAYS})

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -31,9 +30,12 @@ from typing import Any, Protocol
 import numpy as np
 from joblib import Parallel, delayed
 
-from safeshed.atomic import atomic_path
+from safeshed.npzfile import load_npz, save_npz
 from safeshed.errors import InputError
 from safeshed.rl.policy import layer_shapes, n_parameters
+
+
+CHECKPOINT_FORMAT = "safeshed-ars-checkpoint"
 
 
 @dataclass(frozen=True)
@@ -242,25 +244,17 @@ def _args_hash(args: ARSArgs) -> str:
 
 
 def save_checkpoint(path: Path, args: ARSArgs, state: State) -> None:
-    meta = {"format": "safeshed-ars-checkpoint", "version": 1, "args_sha256": _args_hash(args),
+    meta = {"format": CHECKPOINT_FORMAT, "version": 1, "args_sha256": _args_hash(args),
             "iteration": state.iteration, "lam": state.lam, "alpha": state.alpha,
             "nu": state.nu, "obs_count": state.normaliser.count, "log": state.log}
-    with atomic_path(path) as tmp:
-        with tmp.open("wb") as handle:
-            np.savez(handle, theta=state.theta, obs_sum=state.normaliser.total,
-                     obs_sumsq=state.normaliser.total_sq, meta_json=np.array(json.dumps(meta)))
+    save_npz(path, {"theta": state.theta, "obs_sum": state.normaliser.total,
+                    "obs_sumsq": state.normaliser.total_sq}, meta)
 
 
 def load_checkpoint(path: Path, args: ARSArgs, n_theta: int) -> State:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            theta, total, total_sq = data["theta"], data["obs_sum"], data["obs_sumsq"]
-            meta = json.loads(str(data["meta_json"]))
-    except Exception as exc:  # damaged zip, missing entry or bad JSON alike
-        raise InputError(f"not a readable ARS checkpoint ({exc})", file=path) from None
-    if meta.get("format") != "safeshed-ars-checkpoint":
-        raise InputError("not an ARS checkpoint", file=path, field="format",
-                         value=meta.get("format"))
+    arrays, meta = load_npz(path, "ARS checkpoint", CHECKPOINT_FORMAT,
+                            ("theta", "obs_sum", "obs_sumsq"))
+    theta, total, total_sq = arrays["theta"], arrays["obs_sum"], arrays["obs_sumsq"]
     if meta.get("args_sha256") != _args_hash(args) or theta.size != n_theta:
         raise InputError("was written by a run with other settings; delete it to start over",
                          file=path, field="args_sha256")
@@ -274,5 +268,3 @@ def rollout_stats(observations: np.ndarray) -> tuple[int, np.ndarray, np.ndarray
     observations = np.asarray(observations, dtype=float)
     return len(observations), observations.sum(axis=0), (observations**2).sum(axis=0)
 
-
-__all__ = ["ARSArgs", "Problem", "Rollout", "State", "train", "rollout_stats", "math"]

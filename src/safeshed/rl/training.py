@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from safeshed.atomic import atomic_path, write_text
+from safeshed.npzfile import load_npz, save_npz
 from safeshed.errors import InputError
 from safeshed.rl.ars import ARSArgs, State, train
 from safeshed.rl.env import Task
@@ -46,23 +47,15 @@ def save_policy(path: Path, args: ARSArgs, state: State, problem: LoadSheddingPr
     meta = {"format": POLICY_FORMAT, "version": 1, "args": dataclasses.asdict(args),
             "obs_dim": problem.obs_dim, "act_dim": problem.act_dim,
             "iterations": state.iteration, "lambda": state.lam}
-    with atomic_path(path) as tmp:
-        with tmp.open("wb") as handle:
-            np.savez(handle, theta=state.theta, obs_mean=mean, obs_std=std,
-                     meta_json=np.array(json.dumps(meta)))
+    save_npz(path, {"theta": state.theta, "obs_mean": mean, "obs_std": std}, meta)
 
 
 def load_policy(path: Path, obs_dim: int, act_dim: int) -> tuple[np.ndarray, np.ndarray,
                                                                   np.ndarray, dict]:
     """(theta, obs_mean, obs_std, meta) of a policy file made for these dimensions."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            theta, mean, std = data["theta"], data["obs_mean"], data["obs_std"]
-            meta = json.loads(str(data["meta_json"]))
-    except Exception as exc:  # damaged zip, missing entry or bad JSON alike
-        raise InputError(f"not a readable policy file ({exc})", file=path) from None
-    if meta.get("format") != POLICY_FORMAT:
-        raise InputError("not a policy file", file=path, field="format", value=meta.get("format"))
+    arrays, meta = load_npz(path, "policy file", POLICY_FORMAT,
+                            ("theta", "obs_mean", "obs_std"))
+    theta, mean, std = arrays["theta"], arrays["obs_mean"], arrays["obs_std"]
     shapes = layer_shapes(obs_dim, act_dim, tuple(meta["args"]["hidden"]))
     if (meta["obs_dim"], meta["act_dim"]) != (obs_dim, act_dim) or \
             theta.size != sum(a * b for a, b in shapes) or mean.shape != (obs_dim,):
