@@ -169,69 +169,65 @@ def _zs_current(v, s0, v0, frac, vbreak):
 
 
 @njit(cache=True)
-def _nonlinear_injections(m, mo_x, nl_v):
+def _nonlinear_injections(mo_cst, mo_slot, mo_state, zs_slot, zs_ctrl, zs_s0, zs_v0, zs_frac,
+                          zs_vbreak, ctrl_fon, mo_x, nl_v, nl_j, nl_jac):
     """Injections J (into the network) at the nonlinear buses and their dJ/dV blocks.
 
     Both come from one evaluation of each load's curves; the blocks of the last (converged)
     Newton iterate go unused, which costs less than evaluating the curves again for them.
     """
-    n_nl = m.nl_bus.shape[0]
-    for s in range(n_nl):
-        m.nl_j[s] = 0.0
-    m.nl_jac[:, :, :] = 0.0
-    for r in range(m.mo_cst.shape[0]):
-        s = m.mo_slot[r]
+    nl_j[:] = 0.0
+    nl_jac[:, :, :] = 0.0
+    for r in range(mo_cst.shape[0]):
+        s = mo_slot[r]
         fdev = mo_x[r, am.S_FM] - 1.0
-        ya = complex(m.mo_cst[r, am.C_YA_RE], m.mo_cst[r, am.C_YA_IM])
+        ya = complex(mo_cst[r, am.C_YA_RE], mo_cst[r, am.C_YA_IM])
         cur, d_rr, d_ri, d_ir, d_ii = am.acmotor_current_and_jacobian(
-            nl_v[s], m.mo_cst[r], m.mo_state[r], fdev)
-        m.nl_j[s] += ya * nl_v[s] - cur
-        m.nl_jac[s, 0, 0] += ya.real - d_rr
-        m.nl_jac[s, 0, 1] += -ya.imag - d_ri
-        m.nl_jac[s, 1, 0] += ya.imag - d_ir
-        m.nl_jac[s, 1, 1] += ya.real - d_ii
-    for r in range(m.zs_slot.shape[0]):
-        s = m.zs_slot[r]
-        fon = 1.0 if m.zs_ctrl[r] < 0 else m.ctrl_fon[m.zs_ctrl[r]]
-        cur, d_vr, d_vi = _zs_current(nl_v[s], m.zs_s0[r], m.zs_v0[r], m.zs_frac[r],
-                                      m.zs_vbreak)
-        m.nl_j[s] -= fon * cur
-        m.nl_jac[s, 0, 0] -= fon * d_vr.real
-        m.nl_jac[s, 0, 1] -= fon * d_vi.real
-        m.nl_jac[s, 1, 0] -= fon * d_vr.imag
-        m.nl_jac[s, 1, 1] -= fon * d_vi.imag
+            nl_v[s], mo_cst[r], mo_state[r], fdev)
+        nl_j[s] += ya * nl_v[s] - cur
+        nl_jac[s, 0, 0] += ya.real - d_rr
+        nl_jac[s, 0, 1] += -ya.imag - d_ri
+        nl_jac[s, 1, 0] += ya.imag - d_ir
+        nl_jac[s, 1, 1] += ya.real - d_ii
+    for r in range(zs_slot.shape[0]):
+        s = zs_slot[r]
+        fon = 1.0 if zs_ctrl[r] < 0 else ctrl_fon[zs_ctrl[r]]
+        cur, d_vr, d_vi = _zs_current(nl_v[s], zs_s0[r], zs_v0[r], zs_frac[r],
+                                      zs_vbreak)
+        nl_j[s] -= fon * cur
+        nl_jac[s, 0, 0] -= fon * d_vr.real
+        nl_jac[s, 0, 1] -= fon * d_vi.real
+        nl_jac[s, 1, 0] -= fon * d_vr.imag
+        nl_jac[s, 1, 1] -= fon * d_vi.imag
 
 
 @njit(cache=True)
-def _residual(m, v_lin, nl_v):
-    """Newton residual at nl_v into m.nl_rhs (negated); returns its largest magnitude."""
-    z = m.z
-    n_nl = m.nl_bus.shape[0]
+def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
+    """Newton residual at nl_v into nl_rhs (negated); returns its largest magnitude."""
+    n_nl = nl_bus.shape[0]
     worst = 0.0
     for s in range(n_nl):
         zsum = 0.0j
         for t in range(n_nl):
-            zsum += z[m.nl_bus[s], m.nl_bus[t]] * m.nl_j[t]
+            zsum += z[nl_bus[s], nl_bus[t]] * nl_j[t]
         g = nl_v[s] - v_lin[s] - zsum
-        m.nl_rhs[2 * s] = -g.real
-        m.nl_rhs[2 * s + 1] = -g.imag
+        nl_rhs[2 * s] = -g.real
+        nl_rhs[2 * s + 1] = -g.imag
         worst = max(worst, abs(g))
     return worst
 
 
 @njit(cache=True)
-def _newton_matrix(m):
-    """I - Z_nn dJ/dV in real 2x2 blocks, into m.nl_a."""
-    z = m.z
-    a = m.nl_a
-    n_nl = m.nl_bus.shape[0]
+def _newton_matrix(z, nl_bus, nl_jac, a):
+    """I - Z_nn dJ/dV in real 2x2 blocks, into a."""
+    n_nl = nl_bus.shape[0]
     a[:, :] = 0.0
     for s in range(n_nl):
         a[2 * s, 2 * s] = 1.0
         a[2 * s + 1, 2 * s + 1] = 1.0
         for t in range(n_nl):
-            zc = z[m.nl_bus[s], m.nl_bus[t]]
-            jr = m.nl_jac[t]
+            zc = z[nl_bus[s], nl_bus[t]]
+            jr = nl_jac[t]
             a[2 * s, 2 * t] -= zc.real * jr[0, 0] - zc.imag * jr[1, 0]
             a[2 * s, 2 * t + 1] -= zc.real * jr[0, 1] - zc.imag * jr[1, 1]
             a[2 * s + 1, 2 * t] -= zc.imag * jr[0, 0] + zc.real * jr[1, 0]
@@ -253,6 +249,7 @@ def solve_network(m, x):
     z = m.z
     v = m.v
     ports = m.ports
+    nl_bus = m.nl_bus
     for q in range(ports.shape[0]):
         i = ports[q]
         acc = 0.0j
@@ -261,7 +258,7 @@ def solve_network(m, x):
         for g in range(m.gc_bus.shape[0]):
             acc += z[i, m.gc_bus[g]] * m.i_gc[g]
         v[i] = acc
-    n_nl = m.nl_bus.shape[0]
+    n_nl = nl_bus.shape[0]
     if n_nl == 0:
         return True
     # Newton on G(V) = V - V_lin - Z_nn J(V) = 0 at the nonlinear buses, started from the
@@ -269,22 +266,24 @@ def solve_network(m, x):
     v_lin = m.nl_vlin
     nl_v = m.nl_v
     for s in range(n_nl):
-        v_lin[s] = v[m.nl_bus[s]]
+        v_lin[s] = v[nl_bus[s]]
     for s in range(n_nl):
         acc = v_lin[s]
         for t in range(n_nl):
-            acc += z[m.nl_bus[s], m.nl_bus[t]] * m.nl_j[t]
+            acc += z[nl_bus[s], nl_bus[t]] * m.nl_j[t]
         nl_v[s] = acc
     converged = False
     for iteration in range(m.net_max_iter + 1):
-        _nonlinear_injections(m, mo_x, nl_v)
-        if _residual(m, v_lin, nl_v) < m.net_tol_pu:
+        _nonlinear_injections(m.mo_cst, m.mo_slot, m.mo_state, m.zs_slot, m.zs_ctrl, m.zs_s0,
+                              m.zs_v0, m.zs_frac, m.zs_vbreak, m.ctrl_fon, mo_x, nl_v, m.nl_j,
+                              m.nl_jac)
+        if _residual(m.z, m.nl_bus, m.nl_j, m.nl_rhs, v_lin, nl_v) < m.net_tol_pu:
             converged = True
             m.status[ST_NET_ITER_MAX] = max(m.status[ST_NET_ITER_MAX], iteration)
             break
         if iteration == m.net_max_iter:
             break
-        _newton_matrix(m)
+        _newton_matrix(m.z, m.nl_bus, m.nl_jac, m.nl_a)
         if not _solve_real(m.nl_a, m.nl_rhs, 2 * n_nl):
             return False
         for s in range(n_nl):
@@ -296,7 +295,7 @@ def solve_network(m, x):
         i = ports[q]
         acc = 0.0j
         for t in range(n_nl):
-            acc += z[i, m.nl_bus[t]] * m.nl_j[t]
+            acc += z[i, nl_bus[t]] * m.nl_j[t]
         v[i] += acc
     return True
 
@@ -306,14 +305,15 @@ def all_voltages(m):
     """Every bus voltage from the injections of the last network solution, into m.v."""
     z = m.z
     v = m.v
+    nl_bus = m.nl_bus
     for i in range(v.shape[0]):
         acc = 0.0j
         for g in range(m.gr_bus.shape[0]):
             acc += z[i, m.gr_bus[g]] * m.i_gr[g]
         for g in range(m.gc_bus.shape[0]):
             acc += z[i, m.gc_bus[g]] * m.i_gc[g]
-        for t in range(m.nl_bus.shape[0]):
-            acc += z[i, m.nl_bus[t]] * m.nl_j[t]
+        for t in range(nl_bus.shape[0]):
+            acc += z[i, nl_bus[t]] * m.nl_j[t]
         v[i] = acc
 
 
@@ -422,12 +422,12 @@ def clip_states(x, offsets, ex_p, tg_p, g1_p, ga_p):
 
 # ---- one step, events, shedding ------------------------------------------------------------
 @njit(cache=True)
-def _finite(m):
-    for i in range(m.x.shape[0]):
-        if not math.isfinite(m.x[i]):
+def _finite(x, v, ports):
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
             return False
-    for q in range(m.ports.shape[0]):
-        vq = m.v[m.ports[q]]
+    for q in range(ports.shape[0]):
+        vq = v[ports[q]]
         if not (math.isfinite(vq.real) and math.isfinite(vq.imag)):
             return False
     return True
@@ -459,7 +459,7 @@ def resolve(m):
     """Network solution at the present states (t+ after an event); False on failure."""
     if not solve_network(m, m.x):
         return _fail(m, NETWORK_FAILED)
-    if not _finite(m):
+    if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
     return True
 
@@ -482,7 +482,7 @@ def step(m):
     clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
     if not solve_network(m, x):
         return _fail(m, NETWORK_FAILED)
-    if not _finite(m):
+    if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
     m.status[ST_STEP] += 1
     # post-step: bus frequencies from the angle change, then the motors' discrete logic
