@@ -325,8 +325,15 @@ def _gather_dw(gr, gen, dw):
 
 
 @njit(cache=True)
-def _controls_outputs(m, gr, x):
-    """Field voltage and mechanical power of every GENROU from its exciter and governor."""
+def derivatives(m, x, dx):
+    """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
+    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
+    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
+    for g in range(gr.shape[0]):
+        m.v_gr[g] = m.v[m.gr_bus[g]]
+    for g in range(gc.shape[0]):
+        m.v_gc[g] = m.v[m.gc_bus[g]]
+    # field voltage and mechanical power of every GENROU from its exciter and governor
     for g in range(gr.shape[0]):
         m.efd[g] = m.gr_efd0[g]
         m.pm[g] = m.gr_pm0[g]
@@ -359,18 +366,6 @@ def _controls_outputs(m, gr, x):
                  out[:n])
     for k in range(n):
         m.pm[m.sg_gen[k]] = out[k]
-
-
-@njit(cache=True)
-def derivatives(m, x, dx):
-    """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
-    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
-    for g in range(gr.shape[0]):
-        m.v_gr[g] = m.v[m.gr_bus[g]]
-    for g in range(gc.shape[0]):
-        m.v_gc[g] = m.v[m.gc_bus[g]]
-    _controls_outputs(m, gr, x)
     mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
                           _view(dx, m.offsets, OFF_GR, mc.GENROU_N_STATES))
     mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva,
