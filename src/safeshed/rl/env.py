@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 from safeshed.case.artifact import Case
 from safeshed.errors import InputError
-from safeshed.rl.reward import RewardSpec, safety, voltage_shortfall
+from safeshed.rl.reward import RewardSpec, safety_at_levels, shortfall_at_level, thresholds
 from safeshed.sim.report import Envelope
 from safeshed.sim.settings import SimulationSettings, parse_settings
 from safeshed.sim.simulator import Fault, Simulator
@@ -133,6 +133,12 @@ class LoadSheddingEnv(gymnasium.Env):
         self.sim.reset(Fault(task.bus, task.duration_s, start) if task.duration_s > 0 else None)
         self._clearing_s = start + task.duration_s
         self._fault_start_s = start
+        # envelope levels of every sample and of every control step's end, for this task
+        n_samples = self._n_controls * self._samples_per_control
+        t_sample = self.params.sample_s * np.arange(1, n_samples + 1)
+        self._sample_level = thresholds(self.envelope, t_sample - self._clearing_s)
+        t_end = self.params.control_step_s * np.arange(1, self._n_controls + 1)
+        self._step_level = thresholds(self.envelope, t_end - self._clearing_s)
         self._control = 0
         first = np.concatenate([np.abs(self.sim.model.v[self.sim._obs_bus]),
                                 self.sim.remaining_fraction])
@@ -154,17 +160,19 @@ class LoadSheddingEnv(gymnasium.Env):
             n_invalid = int((requested & (self.sim.remaining_fraction <= 0.0)).sum())
         samples, shed_mw, status = self.sim.control_step(
             fractions, self._steps_per_control, self._steps_per_sample)
+        step = self._control
         self._control += 1
         t_end = self._control * params.control_step_s
-        t_samples = t_start + params.sample_s * np.arange(1, len(samples) + 1)
         remaining = self.sim.remaining_fraction
         rows = np.hstack([samples, np.tile(remaining, (len(samples), 1))])
         self._history = np.vstack([self._history, rows])[-params.history:]
         observation = self._history.ravel().copy()
 
-        f = safety(self.envelope, rs, t_samples - self._clearing_s, samples)
+        first = step * self._samples_per_control
+        f = safety_at_levels(self._sample_level[first:first + len(samples)], rs.max_v_pu,
+                             samples)
         counted = ~np.isnan(f)
-        reward = (rs.c1 * voltage_shortfall(self.envelope, t_end - self._clearing_s, samples[-1])
+        reward = (rs.c1 * shortfall_at_level(self._step_level[step], samples[-1])
                   - rs.c2 * float(shed_mw.sum()) / self._base_mva - rs.c3 * n_invalid - penalty)
         terminated = False
         if status != "ok" and status != "lost synchronism" or np.isnan(samples).any():

@@ -54,17 +54,25 @@ def thresholds(envelope: Envelope, t_after_s: np.ndarray) -> np.ndarray:
 
 def voltage_shortfall(envelope: Envelope, t_after_s: float, v_pu: np.ndarray) -> float:
     """Sum over buses of min(V - threshold, 0); 0 up to clearing (during the fault)."""
-    threshold = thresholds(envelope, np.array([t_after_s]))[0]
-    if np.isnan(threshold):
+    return shortfall_at_level(thresholds(envelope, np.array([t_after_s]))[0], v_pu)
+
+
+def shortfall_at_level(threshold_pu: float, v_pu: np.ndarray) -> float:
+    """voltage_shortfall for a known envelope level (NaN: before clearing, 0)."""
+    if np.isnan(threshold_pu):
         return 0.0
-    return float(np.minimum(np.asarray(v_pu) - threshold, 0.0).sum())
+    return float(np.minimum(np.asarray(v_pu) - threshold_pu, 0.0).sum())
 
 
 def safety(envelope: Envelope, spec: RewardSpec, t_after_s: np.ndarray, v_pu: np.ndarray
            ) -> np.ndarray:
     """f at each sample (rows of v_pu: samples, columns: observed buses); NaN up to clearing."""
-    low = thresholds(envelope, t_after_s)
-    centre = 0.5 * (low + spec.max_v_pu)
-    half = 0.5 * (spec.max_v_pu - low)
+    return safety_at_levels(thresholds(envelope, t_after_s), spec.max_v_pu, v_pu)
+
+
+def safety_at_levels(low_pu: np.ndarray, max_v_pu: float, v_pu: np.ndarray) -> np.ndarray:
+    """f of samples whose envelope levels are already known (NaN levels give NaN)."""
+    centre = 0.5 * (low_pu + max_v_pu)
+    half = 0.5 * (max_v_pu - low_pu)
     worst = np.max((np.asarray(v_pu) - centre[:, None]) ** 2, axis=1)
     return half**2 - worst

@@ -109,7 +109,8 @@ class Simulator:
         """Shed fractions of the controlled buses' initial loads now; returns the MW shed."""
         fractions = np.asarray(fractions, dtype=float)
         shed_mw = np.zeros(len(self.model.ctrl_bus))
-        en.shed(self.model, fractions, shed_mw)
+        if np.any(fractions > 0.0):  # entering compiled code costs more than this check
+            en.shed(self.model, fractions, shed_mw)
         return shed_mw
 
     def advance(self, n_steps: int, sample_every: int) -> np.ndarray:
