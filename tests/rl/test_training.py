@@ -97,3 +97,22 @@ def test_backend_comes_from_the_configuration(tmp_path, tiny_config):
     with pytest.raises(InputError, match="parallel.backend"):
         with parallel_backend(dict(tiny_config, parallel={"backend": "mpi"})):
             pass
+
+
+@pytest.mark.parametrize("scale", [0.05, 0.5])
+def test_compiled_episode_gives_the_gymnasium_path_returns(tiny_config, scale):
+    from safeshed.rl.policy import act, layer_shapes
+    from safeshed.rl.env import tasks_from_config
+
+    tasks = tasks_from_config(tiny_config, "training")
+    problem = LoadSheddingProblem.from_config(tiny_config, tasks)
+    shapes = layer_shapes(70, 3, (32, 32))
+    theta = scale * np.random.default_rng(1).standard_normal(sum(a * b for a, b in shapes))
+    mean, std = np.full(70, 0.5), np.full(70, 0.3)
+    for task in tasks:
+        reference = problem.rollout(lambda o: act(theta, shapes, (o - mean) / std, True), task)
+        fast = problem.fast_rollout(theta, shapes, mean, std, True, task)
+        assert fast.reward == pytest.approx(reference.reward, abs=1e-9), task
+        assert fast.safety == pytest.approx(reference.safety, abs=1e-9), task
+        assert (fast.violated, fast.obs_count) == (reference.violated, reference.obs_count)
+        np.testing.assert_allclose(fast.obs_sum, reference.obs_sum, rtol=0, atol=1e-9)

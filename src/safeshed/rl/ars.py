@@ -102,6 +102,9 @@ class Problem(Protocol):
 
     def rollout(self, policy: Callable[[np.ndarray], np.ndarray], task: Any) -> Rollout: ...
 
+    # Optionally also fast_rollout(theta, shapes, mean, std, normalize, task) -> Rollout:
+    # the same rollout of the policy act(theta, shapes, ...), which ARS then uses.
+
 
 @dataclass
 class Normaliser:
@@ -149,6 +152,10 @@ def direction(args: ARSArgs, iteration: int, index: int, size: int) -> np.ndarra
 def _evaluate(problem: Problem, shapes, theta: np.ndarray, mean: np.ndarray, std: np.ndarray,
               normalize: bool, tasks: list) -> list[Rollout]:
     from safeshed.rl.policy import act
+
+    fast = getattr(problem, "fast_rollout", None)
+    if fast is not None:  # a compiled episode of the same policy (see safeshed.rl.fast)
+        return [fast(theta, shapes, mean, std, normalize, task) for task in tasks]
 
     def policy(obs: np.ndarray) -> np.ndarray:
         x = (obs - mean) / std if normalize else obs

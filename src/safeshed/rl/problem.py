@@ -63,6 +63,33 @@ class LoadSheddingProblem:
                                          list(self.task_list))
         return _ENVS[key]
 
+    def fast_rollout(self, theta: np.ndarray, shapes: list[tuple[int, int]], mean: np.ndarray,
+                     std: np.ndarray, normalize: bool, task: Task) -> Rollout:
+        """``rollout`` of the policy (theta, shapes) through the compiled episode."""
+        from safeshed.rl.fast import run_episode
+
+        env = self.env()
+        obs, _ = env.reset(options={"task": task})
+        history = obs.reshape(env.params.history, -1).copy()
+        rs, params = env.reward_spec, env.params
+        ints = np.array([env._n_controls, env._steps_per_control, env._steps_per_sample,
+                         env._samples_per_control], dtype=np.int64)
+        floats = np.array([params.control_step_s, params.max_shed_per_step, env._fault_start_s,
+                           env._clearing_s, rs.c1, rs.c2, rs.c3, rs.pre_fault_penalty,
+                           rs.unstable_reward, rs.unstable_after_clearing_s, rs.unstable_v_pu,
+                           rs.action_tolerance, rs.max_v_pu, env._base_mva])
+        obs_sum = np.zeros(obs.size)
+        obs_sumsq = np.zeros(obs.size)
+        sim = env.sim
+        reward, safety, violated, count = run_episode(
+            sim.model, *sim._fault_steps, sim._obs_bus, theta,
+            np.array([r for r, _ in shapes], dtype=np.int64),
+            np.array([c for _, c in shapes], dtype=np.int64), mean, std, normalize,
+            self.squash, history, env._sample_level, env._step_level, ints, floats, obs_sum,
+            obs_sumsq)
+        return Rollout(reward=reward, safety=safety, violated=violated, obs_count=count,
+                       obs_sum=obs_sum, obs_sumsq=obs_sumsq)
+
     def rollout(self, policy: Callable[[np.ndarray], np.ndarray], task: Task) -> Rollout:
         env = self.env()
         max_shed = env.params.max_shed_per_step
