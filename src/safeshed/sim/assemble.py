@@ -91,7 +91,6 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     warn_init_flags("IEEET1", flags, ex.IEEET1_FLAG_MESSAGES)
 
     gov = {}
-    has_gov = np.zeros(len(gr_k), dtype=np.bool_)
     for model, (pack, init, n_states, _, messages) in _GOVERNORS.items():
         records = [r for r in case.dynamics["governors"] if r["model"] == model]
         gen = np.array([row_of[(r["gen_bus"], r["gen_id"])] for r in records], dtype=np.int64)
@@ -102,7 +101,6 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         else:
             p = p.reshape(0, p.shape[1]) if p.ndim == 2 else np.zeros((0, 1))
             x0, pref = np.zeros((0, n_states)), np.zeros(0)
-        has_gov[gen] = True
         gov[model] = (p, gen, pref, x0)
 
     y_base = case.ybus.toarray().astype(complex)
@@ -150,7 +148,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         stop_on_sync_loss=settings.stop_on_loss_of_sync,
         y_base=y_base,
         offsets=offsets,
-        gr_p=gr_p, gr_bus=gr_bus, gr_efd0=efd0, gr_pm0=pm0, gr_has_gov=has_gov,
+        gr_p=gr_p, gr_bus=gr_bus, gr_efd0=efd0, gr_pm0=pm0,
         gc_p=gc_p, gc_bus=gc_bus, gc_pm0=gc_pm0,
         ex_p=ex_p, ex_gen=ex_gen, ex_vref=ex_vref,
         tg_p=gov["TGOV1"][0], tg_gen=gov["TGOV1"][1], tg_pref=gov["TGOV1"][2],

@@ -56,7 +56,7 @@ Model = namedtuple(
         # constants
         "h_s", "omega_b", "base_mva", "net_tol_pu", "net_max_iter", "sync_limit_rad",
         "stop_on_sync_loss", "y_base", "offsets",
-        "gr_p", "gr_bus", "gr_efd0", "gr_pm0", "gr_has_gov",
+        "gr_p", "gr_bus", "gr_efd0", "gr_pm0",
         "gc_p", "gc_bus", "gc_pm0",
         "ex_p", "ex_gen", "ex_vref",
         "tg_p", "tg_gen", "tg_pref", "g1_p", "g1_gen", "g1_pref",
@@ -325,6 +325,12 @@ def _gather_dw(gr, gen, dw):
 
 
 @njit(cache=True)
+def _scatter_pm(out, gen, pm):
+    for k in range(gen.shape[0]):
+        pm[gen[k]] = out[k]
+
+
+@njit(cache=True)
 def derivatives(m, x, dx):
     """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
     gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
@@ -340,37 +346,42 @@ def derivatives(m, x, dx):
     x_ex = _view(x, m.offsets, OFF_EX, ex.IEEET1_N_STATES)
     for e in range(x_ex.shape[0]):
         m.efd[m.ex_gen[e]] = x_ex[e, ex.IEEET1_EFD_PU]
-    # one block per governor model: kernels passed as arguments would be called indirectly
+    # One block per governor model (kernels passed as arguments would be called indirectly):
+    # the speeds are gathered once for the model's output and its derivatives alike.
+    dw = m.dw_buf
     out = m.out_buf
     n = m.tg_gen.shape[0]
-    _gather_dw(gr, m.tg_gen, m.dw_buf)
-    gv.tgov1_pm(_view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, m.dw_buf[:n], m.tg_pref,
-                out[:n])
-    for k in range(n):
-        m.pm[m.tg_gen[k]] = out[k]
+    _gather_dw(gr, m.tg_gen, dw)
+    xg = _view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES)
+    gv.tgov1_pm(xg, m.tg_p, dw[:n], m.tg_pref, out[:n])
+    gv.tgov1_derivatives(xg, m.tg_p, dw[:n], m.tg_pref,
+                         _view(dx, m.offsets, OFF_TG, gv.TGOV1_N_STATES))
+    _scatter_pm(out, m.tg_gen, m.pm)
     n = m.g1_gen.shape[0]
-    _gather_dw(gr, m.g1_gen, m.dw_buf)
-    gv.ieeeg1_pm(_view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, m.dw_buf[:n], m.g1_pref,
-                 out[:n])
-    for k in range(n):
-        m.pm[m.g1_gen[k]] = out[k]
+    _gather_dw(gr, m.g1_gen, dw)
+    xg = _view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES)
+    gv.ieeeg1_pm(xg, m.g1_p, dw[:n], m.g1_pref, out[:n])
+    gv.ieeeg1_derivatives(xg, m.g1_p, dw[:n], m.g1_pref,
+                          _view(dx, m.offsets, OFF_G1, gv.IEEEG1_N_STATES))
+    _scatter_pm(out, m.g1_gen, m.pm)
     n = m.ga_gen.shape[0]
-    _gather_dw(gr, m.ga_gen, m.dw_buf)
-    gv.gast_pm(_view(x, m.offsets, OFF_GA, gv.GAST_N_STATES), m.ga_p, m.dw_buf[:n], m.ga_pref,
-               out[:n])
-    for k in range(n):
-        m.pm[m.ga_gen[k]] = out[k]
+    _gather_dw(gr, m.ga_gen, dw)
+    xg = _view(x, m.offsets, OFF_GA, gv.GAST_N_STATES)
+    gv.gast_pm(xg, m.ga_p, dw[:n], m.ga_pref, out[:n])
+    gv.gast_derivatives(xg, m.ga_p, dw[:n], m.ga_pref,
+                        _view(dx, m.offsets, OFF_GA, gv.GAST_N_STATES))
+    _scatter_pm(out, m.ga_gen, m.pm)
     n = m.sg_gen.shape[0]
-    _gather_dw(gr, m.sg_gen, m.dw_buf)
-    gv.ieesgo_pm(_view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, m.dw_buf[:n], m.sg_pref,
-                 out[:n])
-    for k in range(n):
-        m.pm[m.sg_gen[k]] = out[k]
+    _gather_dw(gr, m.sg_gen, dw)
+    xg = _view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES)
+    gv.ieesgo_pm(xg, m.sg_p, dw[:n], m.sg_pref, out[:n])
+    gv.ieesgo_derivatives(xg, m.sg_p, dw[:n], m.sg_pref,
+                          _view(dx, m.offsets, OFF_SG, gv.IEESGO_N_STATES))
+    _scatter_pm(out, m.sg_gen, m.pm)
     mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
                           _view(dx, m.offsets, OFF_GR, mc.GENROU_N_STATES))
     mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva,
                           _view(dx, m.offsets, OFF_GC, mc.GENCLS_N_STATES))
-    x_ex = _view(x, m.offsets, OFF_EX, ex.IEEET1_N_STATES)
     n_ex = x_ex.shape[0]
     if n_ex:
         vt = m.vt_buf[:n_ex]
@@ -378,23 +389,6 @@ def derivatives(m, x, dx):
             vt[e] = abs(m.v_gr[m.ex_gen[e]])
         ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref,
                               _view(dx, m.offsets, OFF_EX, ex.IEEET1_N_STATES))
-    dw = m.dw_buf
-    n = m.tg_gen.shape[0]
-    _gather_dw(gr, m.tg_gen, dw)
-    gv.tgov1_derivatives(_view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES), m.tg_p, dw[:n], m.tg_pref,
-                         _view(dx, m.offsets, OFF_TG, gv.TGOV1_N_STATES))
-    n = m.g1_gen.shape[0]
-    _gather_dw(gr, m.g1_gen, dw)
-    gv.ieeeg1_derivatives(_view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES), m.g1_p, dw[:n],
-                          m.g1_pref, _view(dx, m.offsets, OFF_G1, gv.IEEEG1_N_STATES))
-    n = m.ga_gen.shape[0]
-    _gather_dw(gr, m.ga_gen, dw)
-    gv.gast_derivatives(_view(x, m.offsets, OFF_GA, gv.GAST_N_STATES), m.ga_p, dw[:n], m.ga_pref,
-                        _view(dx, m.offsets, OFF_GA, gv.GAST_N_STATES))
-    n = m.sg_gen.shape[0]
-    _gather_dw(gr, m.sg_gen, dw)
-    gv.ieesgo_derivatives(_view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES), m.sg_p, dw[:n],
-                          m.sg_pref, _view(dx, m.offsets, OFF_SG, gv.IEESGO_N_STATES))
     mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
     mo_dx = _view(dx, m.offsets, OFF_MO, am.N_CONT)
     for r in range(mo_x.shape[0]):
