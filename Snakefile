@@ -16,6 +16,7 @@ include: "workflow/rules/case.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/faults.smk"
 include: "workflow/rules/train.smk"
+include: "workflow/rules/evaluate.smk"
 
 
 rule all:
@@ -25,3 +26,4 @@ rule all:
         f"{CASE}_powerflow_generators.csv",
         no_control_targets(),
         train_targets(),
+        SUMMARY.values(),

@@ -5,6 +5,10 @@
 results_dir: results
 # Folder of the per-rule logs and benchmark tables (git-ignored).
 logs_dir: logs
+# Where a run writes its figures and the replication paper. The default run's are committed
+# (figures/, paper/) so a reader sees them without running anything.
+figures_dir: figures
+paper_pdf: paper/replication.pdf
 
 case:
   # Name of the case artifact: results/<results_dir>/case/<name>.npz
@@ -148,3 +152,22 @@ no_control_faults:
   - {bus: 7, duration_s: 0.15}
   - {bus: 15, duration_s: 0.15}
   - {bus: 21, duration_s: 0.15}
+
+# Baselines of every comparison besides "no control": a rule-based under-voltage load
+# shedding relay at each controlled bus (two definite-time stages, each trips once; the
+# bus's own voltage; safeshed/eval/uvls.py).
+baselines:
+  uvls:
+    stages:
+      - {below_v_pu: 0.80, delay_s: 0.15, shed_fraction: 0.20}
+      - {below_v_pu: 0.75, delay_s: 0.10, shed_fraction: 0.30}
+
+# Evaluation and figures.
+evaluation:
+  # Seed whose policies the paper's figures show (fig3 to fig6); the tables use every seed.
+  figure_seed: 0
+  # The paper's pair: standard ARS and safe ARS (keys of methods).
+  standard_method: ars
+  safe_method: sars
+  # Level of the intervals over seeds.
+  confidence: 0.95

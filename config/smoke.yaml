@@ -4,6 +4,8 @@
 # mixes with a full one.
 results_dir: results/smoke
 logs_dir: logs/smoke
+figures_dir: results/smoke/figures
+paper_pdf: results/smoke/paper/replication.pdf
 faults:
   training:
     buses: [4]

@@ -3,7 +3,8 @@ description: Configuration of the safeshed workflow (config/config.yaml; see con
 type: object
 additionalProperties: false
 required: [results_dir, logs_dir, case, simulation, envelope, reward, environment, faults,
-           ars, methods, seeds, parallel, no_control_faults]
+           ars, methods, seeds, parallel, no_control_faults, figures_dir, paper_pdf,
+           baselines, evaluation]
 properties:
   results_dir:
     type: string
@@ -11,6 +12,12 @@ properties:
   logs_dir:
     type: string
     minLength: 1
+  figures_dir:
+    type: string
+    minLength: 1
+  paper_pdf:
+    type: string
+    pattern: "\\.pdf$"
   case:
     type: object
     additionalProperties: false
@@ -219,3 +226,33 @@ properties:
       properties:
         bus: {type: integer, minimum: 1}
         duration_s: {type: number, minimum: 0}
+  baselines:
+    type: object
+    additionalProperties: false
+    required: [uvls]
+    properties:
+      uvls:
+        type: object
+        additionalProperties: false
+        required: [stages]
+        properties:
+          stages:
+            type: array
+            minItems: 1
+            items:
+              type: object
+              additionalProperties: false
+              required: [below_v_pu, delay_s, shed_fraction]
+              properties:
+                below_v_pu: {type: number, exclusiveMinimum: 0}
+                delay_s: {type: number, minimum: 0}
+                shed_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+  evaluation:
+    type: object
+    additionalProperties: false
+    required: [figure_seed, standard_method, safe_method, confidence]
+    properties:
+      figure_seed: {type: integer, minimum: 0}
+      standard_method: {type: string}
+      safe_method: {type: string}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}

@@ -83,7 +83,9 @@ class LoadSheddingEnv(gymnasium.Env):
     first. Action: the fraction of each controlled bus's initial load to shed now, in
     [-max_shed_per_step, 0] (negative numbers shed). ``info`` of a step holds the step's
     safety value (``safety``: sum of f over its samples after clearing), its smallest f,
-    ``violation`` (any f < 0), the MW shed and the simulator status."""
+    ``violation`` (any f < 0), the MW shed, the fractions it was asked to shed
+    (``shed_fraction``: zero before the fault, when requests are not applied) and the
+    simulator status."""
 
     metadata = {"render_modes": []}
 
@@ -187,6 +189,7 @@ class LoadSheddingEnv(gymnasium.Env):
             "safety_min": float(f[counted].min()) if counted.any() else math.inf,
             "violation": bool(np.any(f[counted] < 0.0)),
             "shed_mw": shed_mw,
+            "shed_fraction": fractions,
             "status": status,
         }
         return observation, float(reward), terminated, truncated, info

@@ -1,0 +1,1 @@
+"""Evaluation of trained policies and baselines: runs, metrics, statistics over seeds."""

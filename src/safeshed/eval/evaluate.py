@@ -1,0 +1,115 @@
+"""Stages ``evaluate`` and ``generalisation``: controllers on fault sets, to metrics files.
+
+A controller is a trained method's policy file, or one of the baselines: ``no_control`` and
+``uvls`` (safeshed.eval.uvls). Every run of a set uses one environment (one simulator built
+once); the generalisation grid is cut into one contiguous chunk per worker, and the chunks'
+rows are joined in task order, so the table does not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from joblib import Parallel, delayed
+
+from safeshed.atomic import atomic_path
+from safeshed.case.artifact import Case, load_case
+from safeshed.errors import InputError
+from safeshed.eval.episodes import Run, no_controller, policy_controller, run_in_env, run_uvls
+from safeshed.eval.metrics import run_metrics
+from safeshed.eval.uvls import stages_from_config
+from safeshed.npzfile import save_npz
+from safeshed.rl.env import EnvironmentSettings, LoadSheddingEnv, Task
+from safeshed.rl.reward import RewardSpec
+from safeshed.sim import acmotor as am
+from safeshed.sim.report import Envelope
+from safeshed.sim.settings import parse_settings
+
+BASELINES = ("no_control", "uvls")
+TRAJECTORY_FORMAT = "safeshed-evaluation-trajectories"
+
+
+def env_for(config: dict, case: Case, tasks: list[Task], source: str = "config"
+             ) -> LoadSheddingEnv:
+    return LoadSheddingEnv(case, parse_settings(config, source),
+                           Envelope.from_config(config, source),
+                           RewardSpec.from_config(config, source),
+                           EnvironmentSettings.from_config(config, source), tasks)
+
+
+def run_controller(config: dict, env: LoadSheddingEnv, controller: str, policy: Path | None,
+                   tasks: list[Task], source: str = "config") -> list[Run]:
+    """Runs of ``controller`` (a baseline name, or any other name with its ``policy`` file)."""
+    if controller == "uvls":
+        stages = stages_from_config(config, source)
+        return [run_uvls(env, stages, task) for task in tasks]
+    if controller == "no_control":
+        act = no_controller(env)
+    elif policy is None:
+        raise InputError("a trained method needs its policy file", file=source,
+                         field="controller", value=controller)
+    else:
+        act = policy_controller(Path(policy), env)
+    return [run_in_env(env, act, task) for task in tasks]
+
+
+def metrics_table(env: LoadSheddingEnv, runs: list[Run]) -> pd.DataFrame:
+    net = env.sim.case.network
+    observed = net.bus[net.observed_buses]
+    rows = [run_metrics(run, env.envelope, env.reward_spec.max_v_pu, observed,
+                        env.sim.model.ctrl_p_mw, env.sim.settings.fault_start_s,
+                        env.params.sample_s) for run in runs]
+    return pd.DataFrame(rows)
+
+
+def write_table(table: pd.DataFrame, path: Path) -> None:
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=False, float_format="%.10g")
+
+
+def evaluate_to_files(config: dict, case_path: Path, controller: str, policy: Path | None,
+                      tasks: list[Task], metrics_csv: Path, trajectories: Path,
+                      source: str = "config") -> pd.DataFrame:
+    """Metrics (one row per task) and full trajectories of a controller on ``tasks``."""
+    env = env_for(config, load_case(case_path), tasks, source)
+    runs = run_controller(config, env, controller, policy, tasks, source)
+    table = metrics_table(env, runs)
+    table.insert(0, "controller", controller)
+    arrays: dict[str, np.ndarray] = {}
+    for k, run in enumerate(runs):
+        tr = run.trajectory
+        arrays[f"t_s_{k}"] = tr.t_s
+        arrays[f"v_pu_{k}"] = tr.v_pu
+        arrays[f"remaining_fraction_{k}"] = tr.remaining_fraction
+        arrays[f"motor_online_fraction_{k}"] = tr.motor_state[:, :, am.S_FON]
+    first = runs[0].trajectory
+    arrays.update(bus=first.bus, controlled_bus=first.controlled_bus, motor_bus=first.motor_bus)
+    meta = {"format": TRAJECTORY_FORMAT, "version": 1, "controller": controller,
+            "tasks": [{"bus": t.bus, "duration_s": t.duration_s} for t in tasks],
+            "fault_start_s": env.sim.settings.fault_start_s}
+    save_npz(trajectories, arrays, meta)
+    write_table(table, metrics_csv)
+    return table
+
+
+def _grid_chunk(config: dict, case_path: Path, controller: str, policy: Path | None,
+                tasks: list[Task], source: str) -> pd.DataFrame:
+    env = env_for(config, load_case(case_path), tasks, source)
+    return metrics_table(env, run_controller(config, env, controller, policy, tasks,
+                                                     source))
+
+
+def generalisation_to_file(config: dict, case_path: Path, controller: str, policy: Path | None,
+                           tasks: list[Task], out_csv: Path, n_jobs: int,
+                           source: str = "config") -> pd.DataFrame:
+    """Metrics of a controller on every task of the generalisation grid."""
+    chunks = [list(c) for c in np.array_split(np.arange(len(tasks)), max(1, n_jobs)) if len(c)]
+    parts = Parallel(n_jobs=n_jobs)(
+        delayed(_grid_chunk)(config, case_path, controller, policy,
+                             [tasks[i] for i in chunk], source) for chunk in chunks)
+    table = pd.concat(parts, ignore_index=True)
+    table.insert(0, "controller", controller)
+    write_table(table, out_csv)
+    return table

@@ -1,0 +1,64 @@
+"""Figures of merit of one evaluation run, as one flat row of a table.
+
+Envelope: judged on every 5-ms step of the observed buses after clearing (window k runs
+from after_clearing_s[k], exclusive, to the next start, inclusive; safeshed.sim.report), over
+the whole horizon, whatever the environment's early end. A run whose simulation failed
+(diverged, network solution failed) does not meet it. Safety function f (paper, eq. 2): on
+the environment's samples (every sample_s after clearing), as training sees it. Load shed:
+from the remaining fractions of the controlled buses' initial loads at the end of the run.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from safeshed.eval.episodes import Run
+from safeshed.rl.reward import safety_at_levels, thresholds
+from safeshed.sim.report import Envelope
+
+FAILED = ("diverged", "network solution failed")
+
+
+def run_metrics(run: Run, envelope: Envelope, max_v_pu: float, observed_bus: np.ndarray,
+                ctrl_p_mw: np.ndarray, fault_start_s: float, sample_s: float) -> dict:
+    tr, task = run.trajectory, run.task
+    clearing_s = fault_start_s + task.duration_s if task.duration_s > 0 else fault_start_s
+    v = np.column_stack([tr.v_of(int(b)) for b in observed_bus])
+    after = tr.t_s - clearing_s
+    window = envelope.window_of(after)
+    level = thresholds(envelope, after)
+    judged = window >= 0
+    ok = v[judged] >= level[judged][:, None]
+    failed = tr.status in FAILED
+    row = {"bus": task.bus, "duration_s": task.duration_s, "status": tr.status,
+           "lost_synchronism_s": np.nan if tr.lost_synchronism_s is None
+           else tr.lost_synchronism_s,
+           "envelope_met": bool(ok.all()) and not failed}
+    for j, bus in enumerate(observed_bus):
+        row[f"envelope_met_bus{int(bus)}"] = bool(ok[:, j].all()) and not failed
+    for k in range(len(envelope.min_v_pu)):
+        in_k = window[judged] == k
+        row[f"envelope_met_window{k}"] = bool(ok[in_k].all()) and not failed
+    row["min_v_after_clearing_pu"] = float(v[judged].min()) if judged.any() else np.nan
+    for label, delay_s in (("0_5", 0.5), ("1_5", 1.5)):
+        k = int(round((clearing_s + delay_s) / (tr.t_s[1] - tr.t_s[0])))
+        row[f"min_v_clearing_plus_{label}s_pu"] = float(v[k].min()) if k < len(v) else np.nan
+
+    every = int(round(sample_s / (tr.t_s[1] - tr.t_s[0])))
+    sampled = np.arange(every, len(tr.t_s), every)
+    f = safety_at_levels(level[sampled], max_v_pu, v[sampled])
+    f = f[~np.isnan(f)]
+    row["f_min"] = float(f.min()) if f.size else np.nan
+    row["violating_samples"] = int((f < 0).sum())
+    row["samples"] = int(f.size)
+
+    remaining = tr.remaining_fraction
+    shed_mw = (1.0 - remaining[-1]) * ctrl_p_mw
+    row["shed_mw"] = float(shed_mw.sum())
+    for bus, mw in zip(tr.controlled_bus, shed_mw):
+        row[f"shed_mw_bus{int(bus)}"] = float(mw)
+    drops = np.flatnonzero((remaining[1:] < remaining[:-1]).any(axis=1))
+    row["last_shed_s"] = float(tr.t_s[drops[-1]]) if drops.size else np.nan
+    row["return"] = run.episode_return
+    return row
+

@@ -1,0 +1,190 @@
+"""Stage ``summary``: statistics over seeds, the generalisation summary and the paper's claims.
+
+Inputs are the metrics tables of the evaluate and generalisation stages; outputs are two CSV
+tables for readers and ``summary.json``, from which the replication paper takes every number.
+
+A claim of the paper is about one trained policy per method. We judge it on the configured
+figure seed (the run the figures show) and on every seed: "reproduced" when the figure seed
+agrees with the paper and so do at least half of the seeds, "partly" when only one of the
+two holds, "not reproduced" when neither does.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from safeshed.atomic import atomic_path, write_text
+from safeshed.errors import InputError
+from safeshed.eval.stats import fraction_interval, mean_interval
+
+# The paper's claims on its two test faults (section V), as (id, method role, bus, expected
+# envelope_met, what the paper says).
+CLAIMS = (
+    ("C1", "standard", 4, False,
+     "Standard ARS on the trained bus-4 fault: voltages at buses 7, 8, 18 miss 0.9 pu at "
+     "+0.5 s and buses 8, 18 miss 0.95 pu at +1.5 s (Fig. 3)."),
+    ("C2", "safe", 4, True,
+     "Safe ARS on the trained bus-4 fault: all of buses 4, 7, 8, 18 recover as required "
+     "(Fig. 4)."),
+    ("C3", "standard", 7, False,
+     "Standard ARS on the unseen bus-7 fault does not meet the criterion (Fig. 5)."),
+    ("C4", "safe", 7, True,
+     "Safe ARS adapts to the unseen bus-7 fault and meets the criterion (Fig. 6)."),
+)
+
+
+def _finite(x: float) -> float | None:
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
+
+
+def seed_statistics(tables: dict[str, list[pd.DataFrame]], confidence: float) -> pd.DataFrame:
+    """One row per controller and evaluation fault, over the controller's seeds (a baseline
+    has one deterministic run)."""
+    rows = []
+    for controller, per_seed in tables.items():
+        stacked = pd.concat(per_seed, ignore_index=True)
+        for (bus, duration), group in stacked.groupby(["bus", "duration_s"], sort=False):
+            met = int(group["envelope_met"].astype(bool).sum())
+            n = len(group)
+            low, high = fraction_interval(met, n, confidence) if n > 1 else (np.nan, np.nan)
+            shed, shed_low, shed_high = mean_interval(group["shed_mw"].to_numpy(), confidence)
+            rows.append({"controller": controller, "bus": int(bus), "duration_s": duration,
+                         "runs": n, "envelope_met_runs": met, "envelope_met_fraction": met / n,
+                         "fraction_low": low, "fraction_high": high, "shed_mw_mean": shed,
+                         "shed_mw_low": shed_low, "shed_mw_high": shed_high,
+                         "f_min_mean": float(group["f_min"].mean()),
+                         "violating_samples_mean": float(group["violating_samples"].mean()),
+                         "return_mean": float(group["return"].mean())})
+    return pd.DataFrame(rows)
+
+
+def generalisation_summary(tables: dict[str, list[pd.DataFrame]], confidence: float
+                           ) -> pd.DataFrame:
+    """Per controller: the fraction of grid faults meeting the envelope (mean over seeds, with
+    the t interval across seeds) and the mean load shed, overall and per fault duration."""
+    rows = []
+    for controller, per_seed in tables.items():
+        durations = sorted(per_seed[0]["duration_s"].unique())
+        for duration in [None, *durations]:
+            fractions, shed = [], []
+            for table in per_seed:
+                part = table if duration is None else table[table["duration_s"] == duration]
+                fractions.append(float(part["envelope_met"].astype(bool).mean()))
+                shed.append(float(part["shed_mw"].mean()))
+            mean, low, high = mean_interval(np.array(fractions), confidence)
+            rows.append({"controller": controller,
+                         "duration_s": "all" if duration is None else duration,
+                         "seeds": len(per_seed), "faults": len(per_seed[0]) if duration is None
+                         else int((per_seed[0]["duration_s"] == duration).sum()),
+                         "envelope_met_fraction": mean, "fraction_low": low,
+                         "fraction_high": high, "shed_mw_mean": float(np.mean(shed))})
+    return pd.DataFrame(rows)
+
+
+def claims(evaluation: dict[str, dict[int, pd.DataFrame]], roles: dict[str, str],
+           figure_seed: int) -> list[dict]:
+    """Each claim of CLAIMS against our runs; ``evaluation[method][seed]`` is a metrics table."""
+    out = []
+    for claim_id, role, bus, expected, statement in CLAIMS:
+        method = roles[role]
+        per_seed = evaluation[method]
+        if figure_seed not in per_seed:
+            raise InputError("is not one of the evaluated seeds", field="evaluation.figure_seed",
+                             value=figure_seed)
+
+        def met(table: pd.DataFrame) -> bool:
+            row = table[table["bus"] == bus]
+            if row.empty:
+                raise InputError(f"no evaluation fault at bus {bus}", field="faults.evaluation")
+            return bool(row["envelope_met"].iloc[0])
+
+        at_seed = met(per_seed[figure_seed])
+        agree = sum(met(t) == expected for t in per_seed.values())
+        seed_ok, most_ok = at_seed == expected, 2 * agree >= len(per_seed)
+        verdict = ("reproduced" if seed_ok and most_ok else
+                   "partly" if seed_ok or most_ok else "not reproduced")
+        row = per_seed[figure_seed]
+        row = row[row["bus"] == bus].iloc[0]
+        out.append({"id": claim_id, "method": method, "bus": bus, "paper": statement,
+                    "paper_envelope_met": expected, "ours_envelope_met": at_seed,
+                    "seeds_agreeing": agree, "seeds": len(per_seed), "verdict": verdict,
+                    "figure_seed": {k: _finite(row[k]) if not isinstance(row[k], (bool, np.bool_))
+                                    else bool(row[k]) for k in row.index
+                                    if k.startswith(("envelope_met", "min_v", "f_min", "shed_mw",
+                                                     "violating", "last_shed", "return"))}})
+    return out
+
+
+def training_summary(logs: dict[str, dict[int, pd.DataFrame]], rollouts_per_iteration: int
+                     ) -> list[dict]:
+    """Per method and seed: iterations, compute time (the sum of the iterations' times, from
+    their rollouts per second) and the last iteration's return, lambda and violations."""
+    rows = []
+    for method, per_seed in logs.items():
+        for seed, log in sorted(per_seed.items()):
+            last = log.iloc[-1]
+            rows.append({"method": method, "seed": seed, "iterations": len(log),
+                         "compute_s": float((rollouts_per_iteration / log["rollouts_per_s"]).sum()),
+                         "final_return_mean": float(last["return_mean"]),
+                         "final_lambda": float(last["lambda"]),
+                         "final_violation_fraction": float(last["violation_fraction"]),
+                         "rollouts_per_s_median": float(log["rollouts_per_s"].median())})
+    return rows
+
+
+def write_summary(seed_stats: pd.DataFrame, grid: pd.DataFrame, claim_rows: list[dict],
+                  training: list[dict], extra: dict, seed_csv: Path, grid_csv: Path,
+                  summary_json: Path) -> None:
+    for table, path in ((seed_stats, seed_csv), (grid, grid_csv)):
+        with atomic_path(path) as tmp:
+            table.to_csv(tmp, index=False, float_format="%.10g")
+
+    def records(table: pd.DataFrame) -> list[dict]:
+        return [{k: (_finite(v) if isinstance(v, float) else v) for k, v in row.items()}
+                for row in json.loads(table.to_json(orient="records"))]
+
+    document = {"claims": claim_rows, "seed_statistics": records(seed_stats),
+                "generalisation": records(grid), "training": training, **extra}
+    write_text(summary_json, json.dumps(document, indent=2, sort_keys=True) + "\n")
+
+
+def summarise_to_files(config: dict, evaluation: dict[str, dict[int, str]],
+                       baselines: dict[str, str], grid: dict[str, dict[int, str]],
+                       baseline_grid: dict[str, str], training_logs: dict[str, dict[int, str]],
+                       seed_csv: Path, grid_csv: Path, summary_json: Path) -> dict:
+    """Read every metrics table and training log (paths by method and seed), write the
+    summary tables and summary.json."""
+    section = config["evaluation"]
+    confidence = float(section["confidence"])
+    roles = {"standard": section["standard_method"], "safe": section["safe_method"]}
+    for role, method in roles.items():
+        if method not in evaluation:
+            raise InputError("is not a trained method of this run",
+                             field=f"evaluation.{role}_method", value=method)
+
+    def read(paths: dict) -> dict:
+        return {key: pd.read_csv(path) for key, path in paths.items()}
+
+    per_method = {m: read(seeds) for m, seeds in evaluation.items()}
+    tables = {name: [pd.read_csv(path)] for name, path in baselines.items()}
+    tables.update({m: [t for _, t in sorted(seeds.items())] for m, seeds in per_method.items()})
+    grid_tables = {name: [pd.read_csv(path)] for name, path in baseline_grid.items()}
+    grid_tables.update({m: [t for _, t in sorted(read(seeds).items())]
+                        for m, seeds in grid.items()})
+    ars = config["ars"]
+    n_tasks = len(config["faults"]["training"]["buses"]) * \
+        len(config["faults"]["training"]["durations_s"])
+    training = training_summary({m: read(seeds) for m, seeds in training_logs.items()},
+                                2 * int(ars["directions"]) * n_tasks)
+    stats = seed_statistics(tables, confidence)
+    general = generalisation_summary(grid_tables, confidence)
+    claim_rows = claims(per_method, roles, int(section["figure_seed"]))
+    extra = {"confidence": confidence, "figure_seed": int(section["figure_seed"]),
+             "roles": roles, "seeds": sorted(config["seeds"])}
+    write_summary(stats, general, claim_rows, training, extra, seed_csv, grid_csv, summary_json)
+    return {"claims": claim_rows}

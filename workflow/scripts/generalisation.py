@@ -1,0 +1,20 @@
+"""Snakemake script of rules generalisation and generalisation_baseline: a thin call."""
+
+import logging
+from pathlib import Path
+
+from safeshed.eval.evaluate import generalisation_to_file
+from safeshed.rl.faults import read_tasks
+from safeshed.rl.training import parallel_backend
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, filemode="w")
+config = snakemake.params.config
+policy = snakemake.input.get("policy")
+with parallel_backend(config, "config/config.yaml"):
+    table = generalisation_to_file(config, Path(snakemake.input.case),
+                                   snakemake.params.controller, Path(policy) if policy else None,
+                                   read_tasks(Path(snakemake.input.tasks)),
+                                   Path(snakemake.output.metrics), n_jobs=snakemake.threads,
+                                   source="config/config.yaml")
+logging.info("envelope met on %d of %d grid faults", int(table["envelope_met"].sum()),
+             len(table))
