@@ -17,6 +17,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/faults.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/figures.smk"
 
 
 rule all:
@@ -27,3 +28,4 @@ rule all:
         no_control_targets(),
         train_targets(),
         SUMMARY.values(),
+        figure_targets(),

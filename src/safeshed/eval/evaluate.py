@@ -85,7 +85,8 @@ def evaluate_to_files(config: dict, case_path: Path, controller: str, policy: Pa
         arrays[f"remaining_fraction_{k}"] = tr.remaining_fraction
         arrays[f"motor_online_fraction_{k}"] = tr.motor_state[:, :, am.S_FON]
     first = runs[0].trajectory
-    arrays.update(bus=first.bus, controlled_bus=first.controlled_bus, motor_bus=first.motor_bus)
+    arrays.update(bus=first.bus, controlled_bus=first.controlled_bus, motor_bus=first.motor_bus,
+                  controlled_p_mw=env.sim.model.ctrl_p_mw)
     meta = {"format": TRAJECTORY_FORMAT, "version": 1, "controller": controller,
             "tasks": [{"bus": t.bus, "duration_s": t.duration_s} for t in tasks],
             "fault_start_s": env.sim.settings.fault_start_s}

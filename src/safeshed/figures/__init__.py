@@ -1,0 +1,1 @@
+"""The paper's figures and ours, one module per figure; each returns a matplotlib Figure."""

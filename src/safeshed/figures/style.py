@@ -1,0 +1,61 @@
+"""Common look of the figures and their byte-reproducible output (PDF and PNG).
+
+Reproducible: no creation date in the PDF, no software stamp in the PNG, a fixed font
+(DejaVu Sans, shipped with matplotlib) and a fixed resolution, so a rerun of a figure gives
+the same bytes.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from safeshed.atomic import atomic_path  # noqa: E402
+
+RC = {
+    "font.family": "DejaVu Sans",
+    "font.size": 8,
+    "axes.titlesize": 8,
+    "axes.labelsize": 8,
+    "legend.fontsize": 7,
+    "xtick.labelsize": 7,
+    "ytick.labelsize": 7,
+    "lines.linewidth": 1.1,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "savefig.dpi": 200,
+    "pdf.fonttype": 42,
+}
+# Observed buses and controlled buses in a fixed colour order (Okabe-Ito, colour-blind safe).
+COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
+ENVELOPE_COLOUR = "#7f7f7f"
+
+
+def styled(make: Callable[..., Figure]) -> Callable[..., Figure]:
+    """Decorator: ``make`` builds its whole figure under the project's rcParams (text sizes
+    and the like are read when an artist is created)."""
+
+    @functools.wraps(make)
+    def wrapper(*args, **kwargs) -> Figure:
+        with plt.rc_context(RC):
+            return make(*args, **kwargs)
+
+    return wrapper
+
+
+def save_figure(fig: Figure, pdf: str | Path, png: str | Path) -> None:
+    """Write ``fig`` as PDF and PNG, each atomically, without time or version stamps."""
+    with plt.rc_context(RC):
+        with atomic_path(pdf) as tmp:
+            fig.savefig(tmp, format="pdf", metadata={"CreationDate": None, "Producer": None,
+                                                     "Creator": None})
+        with atomic_path(png) as tmp:
+            fig.savefig(tmp, format="png", metadata={"Software": None})
