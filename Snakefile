@@ -18,6 +18,7 @@ include: "workflow/rules/faults.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:
@@ -29,3 +30,5 @@ rule all:
         train_targets(),
         SUMMARY.values(),
         figure_targets(),
+        config["paper_pdf"],
+        f"{FIG}/MANIFEST.json",

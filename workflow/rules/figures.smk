@@ -12,8 +12,17 @@ RESPONSES = {
     f"fig5_standard_ars_bus{SECOND}": ("standard", SECOND),
     f"fig6_safe_ars_bus{SECOND}": ("safe", SECOND),
 }
-FIGURES = ["fig1_envelope", "fig2_oneline", *RESPONSES, "baselines_comparison",
-           "training_curves", "generalisation", "seed_statistics"]
+# Each figure and the script that makes it (the manifest records both).
+FIGURE_SCRIPTS = {
+    "fig1_envelope": "workflow/scripts/figure_envelope.py",
+    "fig2_oneline": "workflow/scripts/figure_oneline.py",
+    **{name: "workflow/scripts/figure_response.py" for name in RESPONSES},
+    "baselines_comparison": "workflow/scripts/figure_baselines.py",
+    "training_curves": "workflow/scripts/figure_training.py",
+    "generalisation": "workflow/scripts/figure_generalisation.py",
+    "seed_statistics": "workflow/scripts/figure_seed_statistics.py",
+}
+FIGURES = list(FIGURE_SCRIPTS)
 
 
 def figure_targets():

@@ -1,4 +1,5 @@
-# Stage 2: the dynamic simulator. Trajectories of the configured faults without control.
+# Stage 2: the dynamic simulator. Trajectories of the configured faults without control, and
+# the critical clearing times of the fault buses (with and without the motor models).
 
 
 def no_control_targets():
@@ -25,3 +26,25 @@ rule no_control:
         f"{LOGS}/no_control/bus{{bus}}_{{duration}}s.benchmark.tsv"
     script:
         "../scripts/no_control.py"
+
+
+def stability_buses():
+    buses = list(config["faults"]["training"]["buses"])
+    buses += [f["bus"] for f in config["faults"]["evaluation"]]
+    return sorted(set(buses))
+
+
+rule stability:
+    input:
+        case=f"{CASE}.npz",
+    output:
+        table=f"{RESULTS}/stability/critical_clearing.csv",
+    params:
+        config=config,
+        buses=stability_buses(),
+    log:
+        f"{LOGS}/stability.log",
+    benchmark:
+        f"{LOGS}/stability.benchmark.tsv"
+    script:
+        "../scripts/stability.py"

@@ -42,6 +42,12 @@ def _finite(x: float) -> float | None:
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
 
 
+def _records(table: pd.DataFrame) -> list[dict]:
+    """Rows as JSON objects; NaN and infinities become null."""
+    return [{k: (_finite(v) if isinstance(v, float) else v) for k, v in row.items()}
+            for row in json.loads(table.to_json(orient="records"))]
+
+
 def seed_statistics(tables: dict[str, list[pd.DataFrame]], confidence: float) -> pd.DataFrame:
     """One row per controller and evaluation fault, over the controller's seeds (a baseline
     has one deterministic run)."""
@@ -144,12 +150,8 @@ def write_summary(seed_stats: pd.DataFrame, grid: pd.DataFrame, claim_rows: list
         with atomic_path(path) as tmp:
             table.to_csv(tmp, index=False, float_format="%.10g")
 
-    def records(table: pd.DataFrame) -> list[dict]:
-        return [{k: (_finite(v) if isinstance(v, float) else v) for k, v in row.items()}
-                for row in json.loads(table.to_json(orient="records"))]
-
-    document = {"claims": claim_rows, "seed_statistics": records(seed_stats),
-                "generalisation": records(grid), "training": training, **extra}
+    document = {"claims": claim_rows, "seed_statistics": _records(seed_stats),
+                "generalisation": _records(grid), "training": training, **extra}
     write_text(summary_json, json.dumps(document, indent=2, sort_keys=True) + "\n")
 
 
@@ -185,6 +187,8 @@ def summarise_to_files(config: dict, evaluation: dict[str, dict[int, str]],
     general = generalisation_summary(grid_tables, confidence)
     claim_rows = claims(per_method, roles, int(section["figure_seed"]))
     extra = {"confidence": confidence, "figure_seed": int(section["figure_seed"]),
-             "roles": roles, "seeds": sorted(config["seeds"])}
+             "roles": roles, "seeds": sorted(config["seeds"]),
+             "baselines": {name: _records(t[0]) for name, t in tables.items()
+                           if name in baselines}}
     write_summary(stats, general, claim_rows, training, extra, seed_csv, grid_csv, summary_json)
     return {"claims": claim_rows}

@@ -31,3 +31,16 @@ def critical_clearing_time(sim: Simulator, bus: int, max_s: float = 0.5) -> floa
         else:
             hi = mid
     return lo * h
+
+
+def critical_clearing_rows(case, settings, buses: list[int], max_s: float = 0.5) -> list[dict]:
+    """Critical clearing time of each bus, with the A/C motor models and with their records
+    as static loads: rows of bus, motors, cct_s (None: below one step)."""
+    rows = []
+    for motors in (True, False):
+        sim = Simulator(case, settings.with_(motors=motors))
+        for bus in buses:
+            rows.append({"bus": int(bus), "motors": motors,
+                         "cct_s": critical_clearing_time(sim, int(bus), max_s),
+                         "max_s": max_s})
+    return rows

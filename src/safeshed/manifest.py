@@ -1,0 +1,77 @@
+"""The manifest of a run's figures: how they were made (commit, configuration, versions,
+the script of each figure, the jobs' wall time and memory), written next to them."""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+import json
+import platform
+import subprocess
+from importlib import metadata
+from pathlib import Path
+
+import pandas as pd
+
+from safeshed.atomic import write_text
+
+PACKAGES = ("safeshed", "numpy", "scipy", "numba", "joblib", "matplotlib", "pandas",
+            "snakemake", "gymnasium", "typst")
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _git(*args: str) -> str | None:
+    try:
+        return subprocess.run(["git", *args], capture_output=True, text=True, check=True,
+                              timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def job_times(logs_dir: Path) -> dict:
+    """Totals over every job's Snakemake benchmark table under ``logs_dir``: wall seconds
+    (summed, so two jobs side by side count twice), CPU seconds and the largest RSS."""
+    per_rule: dict[str, float] = {}
+    wall = cpu = 0.0
+    peak_mb = 0.0
+    for path in sorted(Path(logs_dir).rglob("*.benchmark.tsv")):
+        table = pd.read_csv(path, sep="\t")
+        rule = path.relative_to(logs_dir).parts[0].removesuffix(".benchmark.tsv")
+        seconds = float(table["s"].iloc[-1])
+        per_rule[rule] = per_rule.get(rule, 0.0) + seconds
+        wall += seconds
+        cpu += float(pd.to_numeric(table["cpu_time"], errors="coerce").fillna(0).iloc[-1])
+        peak_mb = max(peak_mb, float(pd.to_numeric(table["max_rss"], errors="coerce")
+                                     .fillna(0).iloc[-1]))
+    return {"jobs_wall_s": wall, "jobs_cpu_s": cpu, "peak_rss_mb": peak_mb,
+            "wall_s_by_stage": dict(sorted(per_rule.items()))}
+
+
+def write_manifest(path: Path, config: dict, figures: list[Path], scripts: dict[str, str],
+                   paper: Path, logs_dir: Path) -> dict:
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    status = _git("status", "--porcelain")
+    document = {
+        "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "commit": _git("rev-parse", "HEAD"),
+        "uncommitted_changes": None if status is None else bool(status),
+        "config_sha256": hashlib.sha256(json.dumps(config, sort_keys=True).encode()
+                                        ).hexdigest(),
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "packages": versions,
+        "figures": [{"file": Path(f).name, "sha256": _sha256(f),
+                     "script": scripts[Path(f).stem]} for f in figures],
+        "paper": {"file": str(paper), "sha256": _sha256(paper)},
+        "jobs": job_times(logs_dir),
+    }
+    write_text(path, json.dumps(document, indent=2) + "\n")
+    return document

@@ -1,0 +1,45 @@
+# Stage 7: the replication paper (Typst, compiled with the typst package) and the manifest
+# of the figures (how they were made).
+
+PAPER_FILES = {
+    "summary": SUMMARY["summary"],
+    "stability": f"{RESULTS}/stability/critical_clearing.csv",
+    "powerflow": f"{CASE}_powerflow_buses.csv",
+}
+
+
+rule paper:
+    input:
+        source="paper/replication.typ",
+        figures=[f"{FIG}/{name}.pdf" for name in FIGURES],
+        **PAPER_FILES,
+    output:
+        pdf=config["paper_pdf"],
+        inputs=f"{RESULTS}/paper/inputs.json",
+    params:
+        config=config,
+        responses={name: (role, bus, int(name[3]), ROLES[role])
+                   for name, (role, bus) in RESPONSES.items()},
+        files={**PAPER_FILES, "figures": FIG},
+    log:
+        f"{LOGS}/paper.log",
+    benchmark:
+        f"{LOGS}/paper.benchmark.tsv"
+    script:
+        "../scripts/paper.py"
+
+
+rule manifest:
+    input:
+        figures=figure_targets(),
+        paper=config["paper_pdf"],
+    output:
+        manifest=f"{FIG}/MANIFEST.json",
+    params:
+        config=config,
+        scripts=FIGURE_SCRIPTS,
+        logs_dir=LOGS,
+    log:
+        f"{LOGS}/manifest.log",
+    script:
+        "../scripts/manifest.py"
