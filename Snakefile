@@ -12,6 +12,18 @@ LOGS = config["logs_dir"]
 CASE = f"{RESULTS}/case/{config['case']['name']}"
 
 
+def sections(*names):
+    """The configuration sections a rule reads, as its params: a change elsewhere in the
+    configuration does not make Snakemake rerun it."""
+    return {name: config[name] for name in names}
+
+
+# What the simulation of the case depends on.
+SIMULATION = ("case", "simulation", "envelope")
+# ... and an episode of the load-shedding task.
+EPISODE = (*SIMULATION, "reward", "environment")
+
+
 include: "workflow/rules/case.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/faults.smk"

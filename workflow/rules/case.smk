@@ -17,7 +17,7 @@ rule build_case:
         buses=f"{CASE}_powerflow_buses.csv",
         generators=f"{CASE}_powerflow_generators.csv",
     params:
-        config=config,
+        config=sections("case"),
     log:
         f"{LOGS}/build_case.log",
     benchmark:

@@ -53,7 +53,7 @@ rule evaluate:
         method="|".join(config["methods"]),
         seed=r"\d+",
     params:
-        config=config,
+        config=sections(*EPISODE, "baselines"),
         controller=lambda wildcards: wildcards.method,
     log:
         f"{LOGS}/evaluate/{{method}}/seed{{seed}}.log",
@@ -73,7 +73,7 @@ rule evaluate_baseline:
     wildcard_constraints:
         baseline="|".join(BASELINES),
     params:
-        config=config,
+        config=sections(*EPISODE, "baselines"),
         controller=lambda wildcards: wildcards.baseline,
     log:
         f"{LOGS}/evaluate/{{baseline}}.log",
@@ -94,7 +94,7 @@ rule generalisation:
         method="|".join(config["methods"]),
         seed=r"\d+",
     params:
-        config=config,
+        config=sections(*EPISODE, "baselines", "parallel"),
         controller=lambda wildcards: wildcards.method,
     threads: workflow.cores
     log:
@@ -114,7 +114,7 @@ rule generalisation_baseline:
     wildcard_constraints:
         baseline="|".join(BASELINES),
     params:
-        config=config,
+        config=sections(*EPISODE, "baselines", "parallel"),
         controller=lambda wildcards: wildcards.baseline,
     threads: workflow.cores
     log:
@@ -135,7 +135,7 @@ rule summary:
     output:
         **SUMMARY,
     params:
-        config=config,
+        config=sections("evaluation", "ars", "faults", "seeds"),
         evaluation=evaluation_csv(),
         baselines=baseline_csv(),
         grid=grid_csv(),

@@ -9,8 +9,7 @@ rule faults:
         evaluation=f"{RESULTS}/faults/evaluation.csv",
         grid=f"{RESULTS}/faults/grid.csv",
     params:
-        faults=config["faults"],
-        config=config,
+        config=sections("case", "faults"),
     log:
         f"{LOGS}/faults.log",
     benchmark:

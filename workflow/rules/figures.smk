@@ -41,7 +41,7 @@ rule figure_envelope:
     output:
         **figure_rule_outputs("fig1_envelope"),
     params:
-        config=config,
+        config=sections("envelope", "faults"),
     log:
         f"{LOGS}/figures/fig1_envelope.log",
     benchmark:
@@ -56,7 +56,7 @@ rule figure_oneline:
     output:
         **figure_rule_outputs("fig2_oneline"),
     params:
-        config=config,
+        config=sections("case", "faults"),
     log:
         f"{LOGS}/figures/fig2_oneline.log",
     benchmark:
@@ -74,7 +74,7 @@ rule figure_response:
     wildcard_constraints:
         name="|".join(RESPONSES),
     params:
-        config=config,
+        config=sections("case", "envelope", "evaluation"),
         role=lambda w: RESPONSES[w.name][0],
         method=lambda w: ROLES[RESPONSES[w.name][0]],
         bus=lambda w: RESPONSES[w.name][1],
@@ -95,7 +95,7 @@ rule figure_baselines:
     output:
         **figure_rule_outputs("baselines_comparison"),
     params:
-        config=config,
+        config=sections("case", "envelope", "evaluation", "faults"),
     log:
         f"{LOGS}/figures/baselines_comparison.log",
     benchmark:

@@ -19,7 +19,7 @@ rule no_control:
         bus=r"\d+",
         duration=r"\d+(\.\d+)?",
     params:
-        config=config,
+        config=sections(*SIMULATION),
     log:
         f"{LOGS}/no_control/bus{{bus}}_{{duration}}s.log",
     benchmark:
@@ -40,7 +40,7 @@ rule stability:
     output:
         table=f"{RESULTS}/stability/critical_clearing.csv",
     params:
-        config=config,
+        config=sections(*SIMULATION),
         buses=stability_buses(),
     log:
         f"{LOGS}/stability.log",

@@ -21,7 +21,8 @@ rule train:
         method="|".join(config["methods"]),
         seed=r"\d+",
     params:
-        config=config,
+        config=lambda w: {**sections(*EPISODE, "ars", "parallel"),
+                          "methods": {w.method: config["methods"][w.method]}},
         checkpoint=f"{RESULTS}/train/{{method}}/seed{{seed}}/checkpoint.npz",
     threads: workflow.cores
     log:
