@@ -119,3 +119,14 @@ def test_bad_uvls_settings_are_named(stage, field):
         stages_from_config({"baselines": {"uvls": {"stages": [stage]}}}, "c.yaml")
     with pytest.raises(InputError, match="baselines.uvls.stages"):
         stages_from_config({"baselines": {"uvls": {"stages": []}}}, "c.yaml")
+
+
+def test_max_shed_sheds_the_limit_from_the_fault_on_without_penalty(env):
+    from safeshed.eval.episodes import max_shed_controller
+
+    run = run_in_env(env, max_shed_controller(env), BUS4)
+    limit = env.params.max_shed_per_step
+    # five 20 % steps from the control step that starts at 1.0 s, then nothing is asked
+    assert sorted(run.schedule) == [k * env._steps_per_control for k in range(10, 15)]
+    assert all(np.allclose(run.schedule[k], limit) for k in run.schedule)
+    assert np.all(run.trajectory.remaining_fraction[-1] == 0.0)

@@ -1,7 +1,7 @@
 # Stage 5: evaluation. Every trained policy and the baselines on the evaluation faults and on
 # the generalisation grid, then statistics over seeds and the paper's claims.
 
-BASELINES = ["no_control", "uvls"]
+BASELINES = ["no_control", "uvls", "max_shed"]
 
 
 def evaluation_csv():

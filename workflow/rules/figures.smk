@@ -90,6 +90,7 @@ rule figure_baselines:
     input:
         no_control=f"{RESULTS}/evaluate/no_control/trajectories.npz",
         uvls=f"{RESULTS}/evaluate/uvls/trajectories.npz",
+        max_shed=f"{RESULTS}/evaluate/max_shed/trajectories.npz",
         standard=figure_trajectories(ROLES["standard"]),
         safe=figure_trajectories(ROLES["safe"]),
     output:

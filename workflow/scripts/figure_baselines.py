@@ -9,7 +9,7 @@ from safeshed.sim.report import Envelope
 config = snakemake.params.config
 buses = [f["bus"] for f in config["faults"]["evaluation"]]
 seed = config["evaluation"]["figure_seed"]
-names = {"no_control": "no control", "uvls": "UVLS relay",
+names = {"no_control": "no control", "uvls": "UVLS relay", "max_shed": "most shedding allowed",
          "standard": f"{config['evaluation']['standard_method']} (seed {seed})",
          "safe": f"{config['evaluation']['safe_method']} (seed {seed})"}
 responses = {label: [load_response(Path(snakemake.input[key]), bus) for bus in buses]

@@ -56,6 +56,26 @@ def no_controller(env: LoadSheddingEnv) -> Controller:
     return lambda obs: zeros
 
 
+def max_shed_controller(env: LoadSheddingEnv) -> Controller:
+    """Sheds the most the action space allows, at every controlled bus with load left and
+    every control step from the fault on (earlier requests, or requests at an empty bus,
+    would only be penalised): the most voltage support a policy can buy, against which the
+    learned ones can be read. Make a new one for each episode (it counts control steps)."""
+    n_ctrl = env.action_space.shape[0]
+    first = round(env.sim.settings.fault_start_s / env.params.control_step_s)
+    step = {"k": 0}
+
+    def controller(obs: np.ndarray) -> np.ndarray:
+        k = step["k"]
+        step["k"] += 1
+        remaining = obs.reshape(env.params.history, -1)[-1, -n_ctrl:]
+        if k < first:
+            return np.zeros(n_ctrl)
+        return np.where(remaining > 0.0, -env.params.max_shed_per_step, 0.0)
+
+    return controller
+
+
 def fault_of(env: LoadSheddingEnv, task: Task) -> Fault | None:
     if task.duration_s == 0.0:
         return None

@@ -1,7 +1,8 @@
 """Stages ``evaluate`` and ``generalisation``: controllers on fault sets, to metrics files.
 
-A controller is a trained method's policy file, or one of the baselines: ``no_control`` and
-``uvls`` (safeshed.eval.uvls). Every run of a set uses one environment (one simulator built
+A controller is a trained method's policy file, or one of the baselines: ``no_control``,
+``uvls`` (safeshed.eval.uvls) and ``max_shed`` (the most shedding the action space allows,
+from the fault on: safeshed.eval.episodes.max_shed_controller). Every run of a set uses one environment (one simulator built
 once); the generalisation grid is cut into one contiguous chunk per worker, and the chunks'
 rows are joined in task order, so the table does not depend on the number of workers.
 """
@@ -17,7 +18,8 @@ from joblib import Parallel, delayed
 from safeshed.atomic import atomic_path
 from safeshed.case.artifact import Case, load_case
 from safeshed.errors import InputError
-from safeshed.eval.episodes import Run, no_controller, policy_controller, run_in_env, run_uvls
+from safeshed.eval.episodes import (Run, max_shed_controller, no_controller, policy_controller,
+                                    run_in_env, run_uvls)
 from safeshed.eval.metrics import run_metrics
 from safeshed.eval.uvls import stages_from_config
 from safeshed.npzfile import save_npz
@@ -27,7 +29,7 @@ from safeshed.sim import acmotor as am
 from safeshed.sim.report import Envelope
 from safeshed.sim.settings import parse_settings
 
-BASELINES = ("no_control", "uvls")
+BASELINES = ("no_control", "uvls", "max_shed")
 TRAJECTORY_FORMAT = "safeshed-evaluation-trajectories"
 
 
@@ -47,6 +49,9 @@ def run_controller(config: dict, env: LoadSheddingEnv, controller: str, policy: 
         return [run_uvls(env, stages, task) for task in tasks]
     if controller == "no_control":
         act = no_controller(env)
+    elif controller == "max_shed":
+        # a new controller per episode: it counts control steps
+        return [run_in_env(env, max_shed_controller(env), task) for task in tasks]
     elif policy is None:
         raise InputError("a trained method needs its policy file", file=source,
                          field="controller", value=controller)
