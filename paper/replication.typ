@@ -138,7 +138,35 @@ Per claim, the figure seed's run: lowest observed voltage after clearing, at +0.
     allowed); bottom: remaining fraction of each controlled bus's load.])
 }
 
-== Baselines and statistics over seeds
+== Baselines, and whether the envelope can be met at all
+
+Three controllers that need no learning frame the policies: no control; the UVLS relay
+(the industry practice); and the most shedding the action space allows, #pct(C.environment.max_shed_per_step)
+of every controlled bus's load per control step from the fault on until nothing is left.
+The last is not a good policy (it sheds everything) but it buys the most voltage support a
+policy can, so it tells whether the envelope is within reach of any policy at all.
+
+#let base_rows = ("no_control", "uvls", "max_shed").map(name => S.baselines.at(name).map(r => (name, r))).flatten().chunks(2)
+#table(
+  columns: (auto, auto, auto, auto, auto, auto, auto),
+  stroke: 0.4pt,
+  [*controller*], [*fault bus*], [*envelope met*], [*min V after clearing*], [*min V at +0.5 s*], [*min V at +1.5 s*], [*shed (MW)*],
+  ..base_rows.map(((name, r)) => ([#name], [#r.bus], [#yes(r.envelope_met)], [#num(r.min_v_after_clearing_pu)],
+    [#num(r.min_v_clearing_plus_0_5s_pu)], [#num(r.min_v_clearing_plus_1_5s_pu)], [#num(r.shed_mw, digits: 1)])).flatten(),
+)
+
+#for r in S.baselines.max_shed {
+  if r.envelope_met [
+    On the fault at bus #r.bus, the most shedding allowed meets the envelope: a policy can.
+  ] else [
+    On the fault at bus #r.bus, even the most shedding allowed misses the envelope (lowest
+    observed voltage #num(r.min_v_clearing_plus_0_5s_pu) pu at +0.5 s, #r.violating_samples
+    samples with $f < 0$): in our model no policy with the paper's actions is likely to
+    meet it there, whatever the learning, since shedding less supports the voltage less.
+  ]
+}
+
+== Statistics over seeds
 
 #figure(image(fig("baselines_comparison"), width: 100%),
   caption: [Lowest observed voltage and total load shed on both evaluation faults: no

@@ -77,6 +77,12 @@ def response_figure(r: Response, observed: list[int], envelope: Envelope, title:
     return fig
 
 
+# Controllers of the comparison, in order: baselines in grey, vermillion and dashed green,
+# then the two policies in blue and purple (distinct in colour and for colour-blind readers).
+COMPARISON_STYLES = (("#7f7f7f", "-"), ("#D55E00", "-"), ("#009E73", "--"), ("#0072B2", "-"),
+                     ("#CC79A7", "-"), ("#000000", ":"))
+
+
 @styled
 def comparison_figure(responses: dict[str, list[Response]], observed: list[int],
                       envelope: Envelope, end_s: float = 6.0) -> Figure:
@@ -88,15 +94,15 @@ def comparison_figure(responses: dict[str, list[Response]], observed: list[int],
     for col, bus in enumerate(faults):
         top, bottom = axes[0, col], axes[1, col]
         drawn = False
-        for colour, (name, rs) in zip(COLOURS, responses.items()):
+        for (colour, style), (name, rs) in zip(COMPARISON_STYLES, responses.items()):
             r = next(x for x in rs if x.bus == bus)
             if not drawn:
                 _draw_envelope(top, envelope, r, end_s)
                 drawn = True
             idx = [int(np.flatnonzero(r.buses == b)[0]) for b in observed]
-            top.plot(r.t_s, r.v_pu[:, idx].min(axis=1), color=colour, label=name)
+            top.plot(r.t_s, r.v_pu[:, idx].min(axis=1), color=colour, ls=style, label=name)
             shed = ((1.0 - r.remaining) * r.controlled_p_mw).sum(axis=1)
-            bottom.plot(r.t_s, shed, color=colour, drawstyle="steps-post", label=name)
+            bottom.plot(r.t_s, shed, color=colour, ls=style, drawstyle="steps-post", label=name)
         top.set(title=f"fault at bus {bus}, {r.duration_s:g} s", ylim=(0.0, 1.2))
         bottom.set(xlabel="time (s)", xlim=(0.0, end_s))
     axes[0, 0].set_ylabel("lowest observed voltage (pu)")
