@@ -255,3 +255,26 @@ pytest
 
 The configuration is `config/config.yaml` (explained in `config/README.md`); the figures of
 the default run are committed in `figures/` with a manifest of how they were made.
+
+#pagebreak()
+= Appendix: every setting of this run
+
+The whole configuration the workflow ran with (`config/config.yaml` and any overrides),
+flattened; `config/README.md` explains each key, `config/case/ieee39/README.md` the origin
+of the case data.
+
+#let flatten-config(value, prefix) = {
+  if type(value) == dictionary {
+    value.pairs().map(((k, v)) => flatten-config(v, if prefix == "" { k } else { prefix + "." + k })).flatten()
+  } else if type(value) == array and value.len() > 0 and type(value.at(0)) == dictionary {
+    value.enumerate().map(((i, v)) => flatten-config(v, prefix + "[" + str(i) + "]")).flatten()
+  } else {
+    (prefix, if type(value) == str { value } else if type(value) == array { "[" + value.map(repr).join(", ") + "]" } else { repr(value) })
+  }
+}
+#table(
+  columns: (auto, 1fr),
+  stroke: 0.4pt,
+  [*key*], [*value*],
+  ..flatten-config(C, "").map(x => raw(x)),
+)
