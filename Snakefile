@@ -7,6 +7,15 @@ configfile: "config/config.yaml"
 
 validate(config, "workflow/schemas/config.schema.yaml")
 
+unknown = sorted(set(config["trained_methods"]) - set(config["methods"]))
+if unknown:
+    raise ValueError(f"config/config.yaml: field 'trained_methods': {unknown} are not keys of "
+                     f"'methods' ({sorted(config['methods'])})")
+for role in ("standard_method", "safe_method"):
+    if config["evaluation"][role] not in config["trained_methods"]:
+        raise ValueError(f"config/config.yaml: field 'evaluation.{role}': "
+                         f"{config['evaluation'][role]!r} is not one of 'trained_methods'")
+
 RESULTS = config["results_dir"]
 LOGS = config["logs_dir"]
 CASE = f"{RESULTS}/case/{config['case']['name']}"

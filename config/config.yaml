@@ -136,6 +136,8 @@ methods:
   sars: {safe: true, lambda_rule: heuristic}
   sars_dual: {safe: true, lambda_rule: dual_gradient}
 
+# The methods the workflow trains and evaluates (keys of methods), each with every seed.
+trained_methods: [ars, sars, sars_dual]
 seeds: [0, 1, 2, 3, 4]
 
 # Where the rollouts of a training run: joblib backend 'loky' (processes on this machine),

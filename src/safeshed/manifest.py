@@ -1,5 +1,6 @@
-"""The manifest of a run's figures: how they were made (commit, configuration, versions,
-the script of each figure, the jobs' wall time and memory), written next to them."""
+"""The manifest of a run's figures: how they were made (commit, the whole configuration and
+its hash, versions, the script of each figure, the jobs' wall time and memory), written next
+to them."""
 
 from __future__ import annotations
 
@@ -72,6 +73,7 @@ def write_manifest(path: Path, config: dict, figures: list[Path], scripts: dict[
                      "script": scripts[Path(f).stem]} for f in figures],
         "paper": {"file": str(paper), "sha256": _sha256(paper)},
         "jobs": job_times(logs_dir),
+        "config": config,
     }
     write_text(path, json.dumps(document, indent=2) + "\n")
     return document

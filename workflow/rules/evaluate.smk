@@ -6,7 +6,7 @@ BASELINES = ["no_control", "uvls", "max_shed"]
 
 def evaluation_csv():
     return {m: {s: f"{RESULTS}/evaluate/{m}/seed{s}/metrics.csv" for s in config["seeds"]}
-            for m in config["methods"]}
+            for m in config["trained_methods"]}
 
 
 def baseline_csv():
@@ -15,7 +15,7 @@ def baseline_csv():
 
 def grid_csv():
     return {m: {s: f"{RESULTS}/generalisation/{m}/seed{s}.csv" for s in config["seeds"]}
-            for m in config["methods"]}
+            for m in config["trained_methods"]}
 
 
 def baseline_grid_csv():
@@ -24,7 +24,7 @@ def baseline_grid_csv():
 
 def training_logs():
     return {m: {s: f"{RESULTS}/train/{m}/seed{s}/training_log.csv" for s in config["seeds"]}
-            for m in config["methods"]}
+            for m in config["trained_methods"]}
 
 
 def flat(mapping):

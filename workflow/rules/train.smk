@@ -4,7 +4,7 @@
 def train_targets():
     return [
         f"{RESULTS}/train/{method}/seed{seed}/policy.npz"
-        for method in config["methods"]
+        for method in config["trained_methods"]
         for seed in config["seeds"]
     ]
 

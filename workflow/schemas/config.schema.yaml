@@ -4,7 +4,7 @@ type: object
 additionalProperties: false
 required: [results_dir, logs_dir, case, simulation, envelope, reward, environment, faults,
            ars, methods, seeds, parallel, no_control_faults, figures_dir, paper_pdf,
-           baselines, evaluation]
+           baselines, evaluation, trained_methods]
 properties:
   results_dir:
     type: string
@@ -226,6 +226,11 @@ properties:
       properties:
         bus: {type: integer, minimum: 1}
         duration_s: {type: number, minimum: 0}
+  trained_methods:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: string}
   baselines:
     type: object
     additionalProperties: false
