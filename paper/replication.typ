@@ -6,6 +6,7 @@
 #let C = P.config
 #let cct = csv(input("stability"), row-type: dictionary)
 #let pf = csv(input("powerflow"), row-type: dictionary)
+#let reach = csv(input("reach"), row-type: dictionary)
 #let fig(name) = input("figures") + "/" + name + ".pdf"
 
 #let num(x, digits: 3) = if x == none { [--] } else { str(calc.round(float(x), digits: digits)) }
@@ -213,6 +214,23 @@ policy can, so it tells whether the envelope is within reach of any policy at al
     [#num(r.final_lambda, digits: 3)], [#num(r.final_violation_fraction, digits: 2)])).flatten(),
 )
 
+Which training tasks can be made safe at all? The most shedding allowed, on each:
+
+#table(
+  columns: (auto, auto, auto, auto, auto),
+  stroke: 0.4pt,
+  [*fault bus*], [*duration (s)*], [*envelope met*], [*samples with $f < 0$*], [*lost synchronism at (s)*],
+  ..reach.map(r => ([#r.bus], [#r.duration_s], [#r.envelope_met], [#r.violating_samples],
+    [#if r.lost_synchronism_s == "" [never] else [#r.lost_synchronism_s]])).flatten(),
+)
+
+#for r in S.training.filter(r => r.final_lambda >= C.ars.lambda_max) [
+  For #r.method (seed #r.seed), $lambda$ ended at its upper bound #C.ars.lambda_max, with
+  #pct(r.final_violation_fraction) of the last iteration's rollouts violating safety: while
+  some training task cannot be made safe, every iteration has a violation, the heuristic
+  rule doubles $lambda$ each time, and the safety term outweighs the rest of the reward.
+]
+
 = Differences from the original
 
 *Simulator.* Ours is not GridPACK. Its models follow the PSS/E descriptions, and where the
@@ -230,8 +248,9 @@ our simulator (bisection on whole steps):
     [#num(cct.find(q => q.bus == r.bus and q.motors == "False").cct_s)])).flatten(),
 )
 
-Faults longer than these lose synchronism whatever the load shedding at the load centre;
-the paper's 0.28-s training tasks are among them, and we kept them, as the paper did.
+Without control, faults longer than these lose synchronism; the paper's 0.28-s training
+tasks are among them, and they do so even with the most shedding allowed (section 3). We
+kept them in the training set, as the paper did.
 
 *No control.* Without load shedding, on the two evaluation faults:
 

@@ -147,3 +147,23 @@ rule summary:
         f"{LOGS}/summary.benchmark.tsv"
     script:
         "../scripts/summary.py"
+
+
+rule training_faults_reach:
+    """The most shedding allowed on the training faults: which of them any policy could
+    make safe (the 0.28-s ones lose synchronism even so)."""
+    input:
+        case=f"{CASE}.npz",
+        tasks=f"{RESULTS}/faults/training.csv",
+    output:
+        metrics=f"{RESULTS}/evaluate/max_shed/training_faults.csv",
+    params:
+        config=sections(*EPISODE, "baselines", "parallel"),
+        controller="max_shed",
+    threads: workflow.cores
+    log:
+        f"{LOGS}/evaluate/max_shed_training_faults.log",
+    benchmark:
+        f"{LOGS}/evaluate/max_shed_training_faults.benchmark.tsv"
+    script:
+        "../scripts/generalisation.py"

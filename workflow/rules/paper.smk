@@ -5,6 +5,7 @@ PAPER_FILES = {
     "summary": SUMMARY["summary"],
     "stability": f"{RESULTS}/stability/critical_clearing.csv",
     "powerflow": f"{CASE}_powerflow_buses.csv",
+    "reach": f"{RESULTS}/evaluate/max_shed/training_faults.csv",
 }
 
 

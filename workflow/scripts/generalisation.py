@@ -1,4 +1,5 @@
-"""Snakemake script of rules generalisation and generalisation_baseline: a thin call."""
+"""Snakemake script of rules generalisation, generalisation_baseline and
+training_faults_reach: a thin call into the package."""
 
 import logging
 from pathlib import Path
