@@ -132,6 +132,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     sizes = [b.size for b in blocks]
     offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     x = np.concatenate([b.ravel() for b in blocks]).astype(float)
+    dx = np.zeros_like(x)
     n_nl = len(nl_bus)
     n_gov_max = max([1] + [len(gov[m][1]) for m in gov] + [len(ex_gen)])
     fault = np.zeros(3, dtype=complex)
@@ -170,7 +171,8 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         y_delta=np.zeros(n, dtype=complex), ctrl_fon=np.ones(len(ctrl_bus)), fault=fault,
         f_bus=np.ones(n_nl), theta_prev=np.angle(v0[nl_bus]).astype(float),
         status=np.array([en.OK, 0, -1, 0], dtype=np.int64),
-        x_n=np.zeros_like(x), k1=np.zeros_like(x), k2=np.zeros_like(x),
+        xs=_views(x, offsets, blocks), x_n=np.zeros_like(x), k1=np.zeros_like(x), dx=dx,
+        dxs=_views(dx, offsets, blocks),
         i_gr=np.zeros(len(gr_bus), dtype=complex), i_gc=np.zeros(len(gc_bus), dtype=complex),
         v_gr=np.zeros(len(gr_bus), dtype=complex), v_gc=np.zeros(len(gc_bus), dtype=complex),
         efd=np.zeros(len(gr_bus)), pm=np.zeros(len(gr_bus)), dw_buf=np.zeros(n_gov_max),
@@ -184,6 +186,11 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
                     motor_bus=net.bus[np.array(mo_bus, dtype=np.int64)],
                     controlled_bus=net.bus[ctrl_bus], bus=net.bus)
     return model, layout
+
+
+def _views(x: np.ndarray, offsets: np.ndarray, blocks: list[np.ndarray]) -> tuple:
+    """2-D views of the flat state vector x, one per model block, rows = units."""
+    return tuple(x[offsets[k]:offsets[k + 1]].reshape(b.shape) for k, b in enumerate(blocks))
 
 
 @dataclass(frozen=True)

@@ -68,9 +68,9 @@ Model = namedtuple(
         # state (mutated in place)
         "x", "mo_state", "v", "z", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
         "status",
-        # work arrays
-        "x_n", "k1", "k2", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm", "dw_buf", "out_buf",
-        "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
+        # work arrays; xs and dxs: a 2-D view of x and of dx for each model (index OFF_*)
+        "xs", "x_n", "k1", "dx", "dxs", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm", "dw_buf",
+        "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
     ],
 )
 
@@ -84,14 +84,6 @@ ZS_P_I, ZS_P_P, ZS_Q_I, ZS_Q_P = 0, 1, 2, 3
 # A compiled function that takes the Model updates the reference count of every array in it
 # on entry and exit (about 0.3 us, the cost of a whole motor evaluation), so helpers called
 # several times per step take the few arrays they use instead.
-
-# ---- views of the flat state vector ---------------------------------------------------------
-@njit(cache=True)
-def _view(x, offsets, which, n_states):
-    start = offsets[which]
-    stop = offsets[which + 1]
-    return x[start:stop].reshape((stop - start) // n_states, n_states)
-
 
 # ---- network ------------------------------------------------------------------------------
 @njit(cache=True)
@@ -235,15 +227,15 @@ def _newton_matrix(z, nl_bus, nl_jac, a):
 
 
 @njit(cache=True)
-def solve_network(m, x):
-    """Voltages of the port buses (machines and nonlinear loads) for states x, into m.v.
+def solve_network(m):
+    """Voltages of the port buses (machines and nonlinear loads) for the states m.x, into m.v.
 
     The other buses' voltages follow from the same injections (``all_voltages``); only the
     ports are needed to advance the states. Returns False when the Newton iteration fails.
     """
-    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
-    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
+    gr = m.xs[OFF_GR]
+    gc = m.xs[OFF_GC]
+    mo_x = m.xs[OFF_MO]
     mc.genrou_norton(gr, m.gr_p, m.base_mva, m.i_gr)
     mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
     z = m.z
@@ -331,10 +323,10 @@ def _scatter_pm(out, gen, pm):
 
 
 @njit(cache=True)
-def derivatives(m, x, dx):
-    """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
-    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
+def derivatives(m):
+    """m.dx = f(m.x, V) with the bus voltages m.v of a network solution at m.x."""
+    gr = m.xs[OFF_GR]
+    gc = m.xs[OFF_GC]
     for g in range(gr.shape[0]):
         m.v_gr[g] = m.v[m.gr_bus[g]]
     for g in range(gc.shape[0]):
@@ -343,7 +335,7 @@ def derivatives(m, x, dx):
     for g in range(gr.shape[0]):
         m.efd[g] = m.gr_efd0[g]
         m.pm[g] = m.gr_pm0[g]
-    x_ex = _view(x, m.offsets, OFF_EX, ex.IEEET1_N_STATES)
+    x_ex = m.xs[OFF_EX]
     for e in range(x_ex.shape[0]):
         m.efd[m.ex_gen[e]] = x_ex[e, ex.IEEET1_EFD_PU]
     # One block per governor model (kernels passed as arguments would be called indirectly):
@@ -352,45 +344,38 @@ def derivatives(m, x, dx):
     out = m.out_buf
     n = m.tg_gen.shape[0]
     _gather_dw(gr, m.tg_gen, dw)
-    xg = _view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES)
+    xg = m.xs[OFF_TG]
     gv.tgov1_pm(xg, m.tg_p, dw[:n], m.tg_pref, out[:n])
-    gv.tgov1_derivatives(xg, m.tg_p, dw[:n], m.tg_pref,
-                         _view(dx, m.offsets, OFF_TG, gv.TGOV1_N_STATES))
+    gv.tgov1_derivatives(xg, m.tg_p, dw[:n], m.tg_pref, m.dxs[OFF_TG])
     _scatter_pm(out, m.tg_gen, m.pm)
     n = m.g1_gen.shape[0]
     _gather_dw(gr, m.g1_gen, dw)
-    xg = _view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES)
+    xg = m.xs[OFF_G1]
     gv.ieeeg1_pm(xg, m.g1_p, dw[:n], m.g1_pref, out[:n])
-    gv.ieeeg1_derivatives(xg, m.g1_p, dw[:n], m.g1_pref,
-                          _view(dx, m.offsets, OFF_G1, gv.IEEEG1_N_STATES))
+    gv.ieeeg1_derivatives(xg, m.g1_p, dw[:n], m.g1_pref, m.dxs[OFF_G1])
     _scatter_pm(out, m.g1_gen, m.pm)
     n = m.ga_gen.shape[0]
     _gather_dw(gr, m.ga_gen, dw)
-    xg = _view(x, m.offsets, OFF_GA, gv.GAST_N_STATES)
+    xg = m.xs[OFF_GA]
     gv.gast_pm(xg, m.ga_p, dw[:n], m.ga_pref, out[:n])
-    gv.gast_derivatives(xg, m.ga_p, dw[:n], m.ga_pref,
-                        _view(dx, m.offsets, OFF_GA, gv.GAST_N_STATES))
+    gv.gast_derivatives(xg, m.ga_p, dw[:n], m.ga_pref, m.dxs[OFF_GA])
     _scatter_pm(out, m.ga_gen, m.pm)
     n = m.sg_gen.shape[0]
     _gather_dw(gr, m.sg_gen, dw)
-    xg = _view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES)
+    xg = m.xs[OFF_SG]
     gv.ieesgo_pm(xg, m.sg_p, dw[:n], m.sg_pref, out[:n])
-    gv.ieesgo_derivatives(xg, m.sg_p, dw[:n], m.sg_pref,
-                          _view(dx, m.offsets, OFF_SG, gv.IEESGO_N_STATES))
+    gv.ieesgo_derivatives(xg, m.sg_p, dw[:n], m.sg_pref, m.dxs[OFF_SG])
     _scatter_pm(out, m.sg_gen, m.pm)
-    mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
-                          _view(dx, m.offsets, OFF_GR, mc.GENROU_N_STATES))
-    mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva,
-                          _view(dx, m.offsets, OFF_GC, mc.GENCLS_N_STATES))
+    mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva, m.dxs[OFF_GR])
+    mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva, m.dxs[OFF_GC])
     n_ex = x_ex.shape[0]
     if n_ex:
         vt = m.vt_buf[:n_ex]
         for e in range(n_ex):
             vt[e] = abs(m.v_gr[m.ex_gen[e]])
-        ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref,
-                              _view(dx, m.offsets, OFF_EX, ex.IEEET1_N_STATES))
-    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
-    mo_dx = _view(dx, m.offsets, OFF_MO, am.N_CONT)
+        ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref, m.dxs[OFF_EX])
+    mo_x = m.xs[OFF_MO]
+    mo_dx = m.dxs[OFF_MO]
     for r in range(mo_x.shape[0]):
         # the motor kernels read their continuous states from the state row
         for k in range(am.N_CONT):
@@ -401,12 +386,12 @@ def derivatives(m, x, dx):
 
 
 @njit(cache=True)
-def clip_states(x, offsets, ex_p, tg_p, g1_p, ga_p):
+def clip_states(xs, ex_p, tg_p, g1_p, ga_p):
     """Hold limited states inside their limits after an explicit stage (non-windup)."""
-    ex.ieeet1_clip_states(_view(x, offsets, OFF_EX, ex.IEEET1_N_STATES), ex_p)
-    gv.tgov1_clip_states(_view(x, offsets, OFF_TG, gv.TGOV1_N_STATES), tg_p)
-    gv.ieeeg1_clip_states(_view(x, offsets, OFF_G1, gv.IEEEG1_N_STATES), g1_p)
-    gv.gast_clip_states(_view(x, offsets, OFF_GA, gv.GAST_N_STATES), ga_p)
+    ex.ieeet1_clip_states(xs[OFF_EX], ex_p)
+    gv.tgov1_clip_states(xs[OFF_TG], tg_p)
+    gv.ieeeg1_clip_states(xs[OFF_G1], g1_p)
+    gv.gast_clip_states(xs[OFF_GA], ga_p)
 
 
 # ---- one step, events, shedding ------------------------------------------------------------
@@ -423,9 +408,9 @@ def _finite(x, v, ports):
 
 
 @njit(cache=True)
-def _angle_spread(x, offsets):
-    gr = _view(x, offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, offsets, OFF_GC, mc.GENCLS_N_STATES)
+def _angle_spread(xs):
+    gr = xs[OFF_GR]
+    gc = xs[OFF_GC]
     lo = math.inf
     hi = -math.inf
     for g in range(gr.shape[0]):
@@ -446,7 +431,7 @@ def _fail(m, code):
 @njit(cache=True)
 def resolve(m):
     """Network solution at the present states (t+ after an event); False on failure."""
-    if not solve_network(m, m.x):
+    if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
@@ -459,23 +444,24 @@ def step(m):
     h = m.h_s
     x = m.x
     m.x_n[:] = x
-    derivatives(m, x, m.k1)
+    derivatives(m)
+    m.k1[:] = m.dx
     for i in range(x.shape[0]):
         x[i] = m.x_n[i] + h * m.k1[i]
-    clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
-    if not solve_network(m, x):
+    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
-    derivatives(m, x, m.k2)
+    derivatives(m)
     for i in range(x.shape[0]):
-        x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.k2[i])
-    clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
-    if not solve_network(m, x):
+        x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.dx[i])
+    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
     m.status[ST_STEP] += 1
     # post-step: bus frequencies from the angle change, then the motors' discrete logic
-    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
+    mo_x = m.xs[OFF_MO]
     for s in range(m.nl_bus.shape[0]):
         theta = math.atan2(m.v[m.nl_bus[s]].imag, m.v[m.nl_bus[s]].real)
         d = theta - m.theta_prev[s]
@@ -494,7 +480,7 @@ def step(m):
             mo_x[r, k] = m.mo_state[r, k]
     if changed and not resolve(m):
         return False
-    if _angle_spread(x, m.offsets) > m.sync_limit_rad:
+    if _angle_spread(m.xs) > m.sync_limit_rad:
         if m.status[ST_SYNC_LOST_STEP] < 0:
             m.status[ST_SYNC_LOST_STEP] = m.status[ST_STEP]
         if m.stop_on_sync_loss:
