@@ -41,6 +41,9 @@ import warnings
 import numpy as np
 from numba import njit
 
+# Kernels on the stepping path are compiled with _nrt=False (no reference counting; see
+# safeshed.sim.engine): they take arrays from their caller and do not allocate.
+
 from safeshed.errors import InputError
 from safeshed.sim.blocks import clip, lag
 
@@ -237,7 +240,7 @@ def _lf_adjust(par: np.ndarray) -> float:
 
 
 # ---- curves ------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _pow_slope(x, n):
     """x**n and its derivative for x >= 0, n > 0.
 
@@ -250,7 +253,7 @@ def _pow_slope(x, n):
     return 0.0, 1.0 if n == 1.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _bracket(v_pu, cst, region):
     """P and Q of a running part (motor base, before frequency factors) and dP/dV, dQ/dV,
     for V inside the interval of ``region`` (REGION_I or REGION_II)."""
@@ -265,7 +268,7 @@ def _bracket(v_pu, cst, region):
             -cst[C_KP2] * sp, -cst[C_KQ2] * sq)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _part_admittance(v_pu, cst, region, running, fp, fq):
     """(g, b, dg/dV, db/dV) of one part on the motor base, where its power is (g + jb) V^2.
 
@@ -293,7 +296,7 @@ def _part_admittance(v_pu, cst, region, running, fp, fq):
     return g, b, dp * fp / v_pu ** 2 - 2.0 * g / v_pu, dq * fq / v_pu ** 2 - 2.0 * b / v_pu
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _motor_admittance(v_mag_pu, cst, state, freq_dev_pu):
     """(g, b, dg/dV, db/dV) of the motor aggregate in system pu (power (g + jb) V^2),
     without Y_comp."""
@@ -312,7 +315,7 @@ def _motor_admittance(v_mag_pu, cst, state, freq_dev_pu):
             k * (wa * dga + wb * dgb), k * (wa * dba + wb * dbb))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _record_admittance(v_mag_pu, cst, state, freq_dev_pu):
     """Equivalent admittance I / V of the record (motor plus F_on Y_comp) and its d/d|V|."""
     g, b, dg, db = _motor_admittance(v_mag_pu, cst, state, freq_dev_pu)
@@ -333,7 +336,7 @@ def acmotor_current(v, cst, state, freq_dev_pu):
     return y * v
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def acmotor_current_and_jacobian(v, cst, state, freq_dev_pu):
     """``acmotor_current`` and its real 2x2 block dI/d(Vr, Vi) (models.md 7.2 Method B)
     from one evaluation of the motor curves, for the network Newton iteration.
@@ -374,14 +377,14 @@ def acmotor_motor_power(v, cst, state, freq_dev_pu):
 
 
 # ---- continuous states -------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _part_current_sq(v_mag_pu, cst, region, running, fp, fq):
     """Squared current of one part (motor base), the heating input of its thermal lag."""
     g, b, _, _ = _part_admittance(v_mag_pu, cst, region, running, fp, fq)
     return (g * g + b * b) * v_mag_pu ** 2
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def acmotor_derivatives(v_mag_pu, cst, state, f_bus_pu, out):
     """Write d state[k] / dt for the continuous states k < N_CONT into ``out[k]``.
 
@@ -404,7 +407,7 @@ def acmotor_derivatives(v_mag_pu, cst, state, f_bus_pu, out):
 
 
 # ---- discrete logic ----------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ramp(x, lo, hi):
     """clip((x - lo) / (hi - lo), 0, 1); a step at hi when the ramp has no width."""
     if hi > lo:
@@ -412,7 +415,7 @@ def _ramp(x, lo, hi):
     return 1.0 if x >= hi else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _classify(v_mag_pu, cst):
     if v_mag_pu >= cst[C_VBRK]:
         return REGION_I
@@ -421,7 +424,7 @@ def _classify(v_mag_pu, cst):
     return REGION_III
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _stall_restart(v_mag_pu, dt_s, cst, state):
     # Part A never restarts, so by default the stall timer stops once A has stalled and a
     # restarted B cannot stall again (GridPACK / InterPSS behaviour).
@@ -446,7 +449,7 @@ def _stall_restart(v_mag_pu, dt_s, cst, state):
             state[S_T_RESTART] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _thermal_trip(cst, state):
     # min() form: thermally tripped motors do not reconnect when they cool down.
     if cst[C_THERMAL_ON] == 0.0:
@@ -458,7 +461,7 @@ def _thermal_trip(cst, state):
     state[S_FTH_B] = min(state[S_FTH_B], left_b)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _contactor(vm_pu, cst, state):
     # The memory V_min fixes the fraction that dropped out; while recovering, only that
     # fraction recloses (along the reclose ramp), instead of following the dropout ramp back.
@@ -474,7 +477,7 @@ def _contactor(vm_pu, cst, state):
     state[S_VMIN] = v_min
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _uv_relay(vm_pu, dt_s, cst, state):
     # Both stages trip the same fraction F_uvr (not cumulative), latched.
     if cst[C_FUVR] <= 0.0:
@@ -485,7 +488,7 @@ def _uv_relay(vm_pu, dt_s, cst, state):
         state[S_KUV] = 1.0 - cst[C_FUVR]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def acmotor_post_step(v_mag_pu, dt_s, cst, state, f_bus_pu):
     """Discrete update after an accepted step of length ``dt_s`` with the converged |V|.
 

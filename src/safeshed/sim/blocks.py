@@ -19,6 +19,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numba import njit
 
+# Kernels on the stepping path are compiled with _nrt=False (no reference counting; see
+# safeshed.sim.engine): they take arrays from their caller and do not allocate.
+
 RULE_FINITE = "a finite number"
 RULE_POSITIVE = "> 0"
 RULE_NON_NEGATIVE = ">= 0"
@@ -51,7 +54,7 @@ def fit_scaled_quadratic(e1: float, s1: float, e2: float, s2: float) -> tuple[fl
     return a, b
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def scaled_quadratic(x, a, b):
     """S(x) = B*(x - A)^2 / x above A, else 0; B = 0 switches saturation off."""
     # x <= 0 is guarded too because a fit with A < 0 would otherwise divide by zero there.
@@ -60,12 +63,12 @@ def scaled_quadratic(x, a, b):
     return b * (x - a) ** 2 / x
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def clip(value, lower, upper):
     return min(max(value, lower), upper)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def nonwindup_rate(state, rate, lower, upper):
     """Derivative of a state held at a limit: 0 while the rate pushes it further out."""
     if (state >= upper and rate > 0.0) or (state <= lower and rate < 0.0):
@@ -73,7 +76,7 @@ def nonwindup_rate(state, rate, lower, upper):
     return rate
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def lag(state, target, t_s):
     """(output, derivative) of a lag target/(1 + sT); T = 0 passes the target through."""
     if t_s <= 0.0:
@@ -81,7 +84,7 @@ def lag(state, target, t_s):
     return state, (target - state) / t_s
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def nonwindup_lag(state, target, t_s, lower, upper):
     """(output, derivative) of a lag with non-windup limits; T = 0 is a static clamp."""
     if t_s <= 0.0:
@@ -89,7 +92,7 @@ def nonwindup_lag(state, target, t_s, lower, upper):
     return state, nonwindup_rate(state, (target - state) / t_s, lower, upper)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def lead_lag(state, u, t_lead_s, t_lag_s):
     """(output, derivative) of (1 + sTa)/(1 + sTb); Tb = 0 passes u through (Ta ignored)."""
     if t_lag_s <= 0.0:

@@ -81,9 +81,15 @@ FAULT_Y, FAULT_BUS, FAULT_ON = 0, 1, 2
 ZS_P_I, ZS_P_P, ZS_Q_I, ZS_Q_P = 0, 1, 2, 3
 
 
-# A compiled function that takes the Model updates the reference count of every array in it
-# on entry and exit (about 0.3 us, the cost of a whole motor evaluation), so helpers called
-# several times per step take the few arrays they use instead.
+# Reference counting. A compiled function increments and decrements the reference count of
+# every array it receives (all of them for the Model, about 0.3 us) and of every view it
+# makes; on the stepping path that was a third of the run time. The functions called once
+# or more per step, here and in the model modules, are therefore compiled with
+# ``_nrt=False`` (Numba's switch for its reference-counting runtime): they only read and
+# write arrays their caller holds, and cannot allocate (Numba refuses to compile an
+# allocation there, so a slice copy is written as a loop). advance, shed and set_fault,
+# which allocate or call functions that do, keep the runtime; all of them can be called
+# from Python.
 
 # ---- network ------------------------------------------------------------------------------
 @njit(cache=True)
@@ -110,7 +116,7 @@ def refactor(m):
     m.z[:, :] = np.linalg.inv(y)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _solve_real(a, b, n):
     """Solve a[:n, :n] x = b[:n] in place (b becomes x), Gaussian elimination, partial pivoting."""
     for col in range(n):
@@ -140,7 +146,7 @@ def _solve_real(a, b, n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _zs_current(v, s0, v0, frac, vbreak):
     """Current and (dI/dVr, dI/dVi) of the non-impedance part of a static load record.
 
@@ -160,7 +166,7 @@ def _zs_current(v, s0, v0, frac, vbreak):
     return y * v, y + v * dy * (v.real / vm), 1j * y + v * dy * (v.imag / vm)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _nonlinear_injections(mo_cst, mo_slot, mo_state, zs_slot, zs_ctrl, zs_s0, zs_v0, zs_frac,
                           zs_vbreak, ctrl_fon, mo_x, nl_v, nl_j, nl_jac):
     """Injections J (into the network) at the nonlinear buses and their dJ/dV blocks.
@@ -193,7 +199,7 @@ def _nonlinear_injections(mo_cst, mo_slot, mo_state, zs_slot, zs_ctrl, zs_s0, zs
         nl_jac[s, 1, 1] -= fon * d_vi.imag
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
     """Newton residual at nl_v into nl_rhs (negated); returns its largest magnitude."""
     n_nl = nl_bus.shape[0]
@@ -209,7 +215,7 @@ def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _newton_matrix(z, nl_bus, nl_jac, a):
     """I - Z_nn dJ/dV in real 2x2 blocks, into a."""
     n_nl = nl_bus.shape[0]
@@ -226,7 +232,7 @@ def _newton_matrix(z, nl_bus, nl_jac, a):
             a[2 * s + 1, 2 * t + 1] -= zc.imag * jr[0, 1] + zc.real * jr[1, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def solve_network(m):
     """Voltages of the port buses (machines and nonlinear loads) for the states m.x, into m.v.
 
@@ -292,7 +298,7 @@ def solve_network(m):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def all_voltages(m):
     """Every bus voltage from the injections of the last network solution, into m.v."""
     z = m.z
@@ -310,19 +316,19 @@ def all_voltages(m):
 
 
 # ---- differential equations ---------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _gather_dw(gr, gen, dw):
     for k in range(gen.shape[0]):
         dw[k] = gr[gen[k], mc.GENROU_DW_PU]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _scatter_pm(out, gen, pm):
     for k in range(gen.shape[0]):
         pm[gen[k]] = out[k]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def derivatives(m):
     """m.dx = f(m.x, V) with the bus voltages m.v of a network solution at m.x."""
     gr = m.xs[OFF_GR]
@@ -385,7 +391,7 @@ def derivatives(m):
                                m.f_bus[slot], mo_dx[r])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def clip_states(xs, ex_p, tg_p, g1_p, ga_p):
     """Hold limited states inside their limits after an explicit stage (non-windup)."""
     ex.ieeet1_clip_states(xs[OFF_EX], ex_p)
@@ -395,7 +401,7 @@ def clip_states(xs, ex_p, tg_p, g1_p, ga_p):
 
 
 # ---- one step, events, shedding ------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _finite(x, v, ports):
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
@@ -407,7 +413,7 @@ def _finite(x, v, ports):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _angle_spread(xs):
     gr = xs[OFF_GR]
     gc = xs[OFF_GC]
@@ -422,13 +428,13 @@ def _angle_spread(xs):
     return hi - lo
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _fail(m, code):
     m.status[ST_CODE] = code
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def resolve(m):
     """Network solution at the present states (t+ after an event); False on failure."""
     if not solve_network(m):
@@ -438,15 +444,16 @@ def resolve(m):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def step(m):
     """Advance states and voltages by one step h; False when the run must stop."""
     h = m.h_s
     x = m.x
-    m.x_n[:] = x
-    derivatives(m)
-    m.k1[:] = m.dx
     for i in range(x.shape[0]):
+        m.x_n[i] = x[i]
+    derivatives(m)
+    for i in range(x.shape[0]):
+        m.k1[i] = m.dx[i]
         x[i] = m.x_n[i] + h * m.k1[i]
     clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
     if not solve_network(m):

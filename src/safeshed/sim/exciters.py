@@ -21,6 +21,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numba import njit
 
+# Kernels on the stepping path are compiled with _nrt=False (no reference counting; see
+# safeshed.sim.engine): they take arrays from their caller and do not allocate.
+
 from safeshed.sim.blocks import (
     RULE_FINITE,
     RULE_NON_NEGATIVE,
@@ -119,7 +122,7 @@ def pack_ieeet1(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0)
     return table
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _saturation(p, i, efd):
     return scaled_quadratic(efd, p[i, IEEET1_SAT_A_PU], p[i, IEEET1_SAT_B])
 
@@ -169,7 +172,7 @@ def ieeet1_init(p, efd0, vt0):
     return x0, vref, flags
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieeet1_derivatives(x, p, vt, vref, dx):
     """dx = f(x) for terminal voltage magnitudes vt and references vref (pu)."""
     for i in range(x.shape[0]):
@@ -185,7 +188,7 @@ def ieeet1_derivatives(x, p, vt, vref, dx):
         _, dx[i, IEEET1_XF_PU] = lag(x[i, IEEET1_XF_PU], efd, tf_s)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieeet1_clip_states(x, p):
     """Hold VR inside its limits after an explicit integration stage."""
     for i in range(x.shape[0]):

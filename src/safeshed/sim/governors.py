@@ -20,6 +20,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numba import njit
 
+# Kernels on the stepping path are compiled with _nrt=False (no reference counting; see
+# safeshed.sim.engine): they take arrays from their caller and do not allocate.
+
 from safeshed.sim.blocks import (
     RULE_FINITE,
     RULE_NON_NEGATIVE,
@@ -77,7 +80,7 @@ def pack_tgov1(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0) 
     return table
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _tgov1_unit(x, p, i, dw, pref):
     """(Pm, dx1, dx2) of unit i."""
     x1, d1 = nonwindup_lag(x[i, TGOV1_X1_PU], (pref - dw) / p[i, TGOV1_R_PU], p[i, TGOV1_T1_S],
@@ -102,19 +105,19 @@ def tgov1_init(p, pm0):
     return x0, pref, flags
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def tgov1_derivatives(x, p, dw, pref, dx):
     for i in range(x.shape[0]):
         _, dx[i, TGOV1_X1_PU], dx[i, TGOV1_X2_PU] = _tgov1_unit(x, p, i, dw[i], pref[i])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def tgov1_pm(x, p, dw, pref, out_pm):
     for i in range(x.shape[0]):
         out_pm[i], _, _ = _tgov1_unit(x, p, i, dw[i], pref[i])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def tgov1_clip_states(x, p):
     for i in range(x.shape[0]):
         x[i, TGOV1_X1_PU] = clip(x[i, TGOV1_X1_PU], p[i, TGOV1_VMIN_RUN_PU], p[i, TGOV1_VMAX_RUN_PU])
@@ -224,7 +227,7 @@ def _ieeeg1_shaft_sum(p, i):
             + p[i, IEEEG1_K5] + p[i, IEEEG1_K6] + p[i, IEEEG1_K7] + p[i, IEEEG1_K8])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ieeeg1_unit(x, p, i, dw, pref):
     """(Pm, dxLL, dGV, dx4, dx5, dx6, dx7) of unit i."""
     y_ll, d_ll = lead_lag(x[i, IEEEG1_XLL_PU], dw, p[i, IEEEG1_T2_S], p[i, IEEEG1_T1_S])
@@ -261,20 +264,20 @@ def ieeeg1_init(p, pm0):
     return x0, pref, flags
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieeeg1_derivatives(x, p, dw, pref, dx):
     for i in range(x.shape[0]):
         (_, dx[i, IEEEG1_XLL_PU], dx[i, IEEEG1_GV_PU], dx[i, IEEEG1_X4_PU], dx[i, IEEEG1_X5_PU],
          dx[i, IEEEG1_X6_PU], dx[i, IEEEG1_X7_PU]) = _ieeeg1_unit(x, p, i, dw[i], pref[i])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieeeg1_pm(x, p, dw, pref, out_pm):
     for i in range(x.shape[0]):
         out_pm[i] = _ieeeg1_unit(x, p, i, dw[i], pref[i])[0]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieeeg1_clip_states(x, p):
     for i in range(x.shape[0]):
         x[i, IEEEG1_GV_PU] = clip(x[i, IEEEG1_GV_PU], p[i, IEEEG1_PMIN_RUN_PU], p[i, IEEEG1_PMAX_RUN_PU])
@@ -340,7 +343,7 @@ def pack_gast(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0) -
     return table
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _gast_unit(x, p, i, dw, pref):
     """(Pm, dx1, dx2, dx3) of unit i."""
     t1_s = p[i, GAST_T1_S]
@@ -382,19 +385,19 @@ def gast_init(p, pm0):
     return x0, pref, flags
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gast_derivatives(x, p, dw, pref, dx):
     for i in range(x.shape[0]):
         _, dx[i, GAST_X1_PU], dx[i, GAST_X2_PU], dx[i, GAST_X3_PU] = _gast_unit(x, p, i, dw[i], pref[i])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gast_pm(x, p, dw, pref, out_pm):
     for i in range(x.shape[0]):
         out_pm[i] = _gast_unit(x, p, i, dw[i], pref[i])[0]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gast_clip_states(x, p):
     for i in range(x.shape[0]):
         x[i, GAST_X1_PU] = clip(x[i, GAST_X1_PU], p[i, GAST_VMIN_RUN_PU], p[i, GAST_VMAX_RUN_PU])
@@ -455,7 +458,7 @@ def pack_ieesgo(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0)
     return table
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _ieesgo_unit(x, p, i, dw, pref):
     """(Pm, dy1, dy2, dx4, dx5, dx6) of unit i."""
     k2 = p[i, IEESGO_K2]
@@ -486,14 +489,14 @@ def ieesgo_init(p, pm0):
     return x0, pref, flags
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieesgo_derivatives(x, p, dw, pref, dx):
     for i in range(x.shape[0]):
         (_, dx[i, IEESGO_Y1_PU], dx[i, IEESGO_Y2_PU], dx[i, IEESGO_X4_PU], dx[i, IEESGO_X5_PU],
          dx[i, IEESGO_X6_PU]) = _ieesgo_unit(x, p, i, dw[i], pref[i])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ieesgo_pm(x, p, dw, pref, out_pm):
     for i in range(x.shape[0]):
         out_pm[i] = _ieesgo_unit(x, p, i, dw[i], pref[i])[0]

@@ -24,6 +24,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numba import njit
 
+# Kernels on the stepping path are compiled with _nrt=False (no reference counting; see
+# safeshed.sim.engine): they take arrays from their caller and do not allocate.
+
 from safeshed.sim.blocks import (
     RULE_FINITE,
     RULE_NON_NEGATIVE,
@@ -150,7 +153,7 @@ def pack_gencls(records: Sequence[Mapping[str, object]]) -> np.ndarray:
     return read_records("GENCLS", records, _GENCLS_SPEC, GENCLS_N_PARAMS, require_model=True)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def swing_rate(pm, d, dw, te, h_s, torque_form):
     """d(dw)/dt. PSS/E form (models.md 2.4): mechanical power divided by speed, damping on dw
     in the power numerator. Torque form (ANDES): 2H dw/dt = Pm - D dw - Te. They differ by
@@ -160,7 +163,7 @@ def swing_rate(pm, d, dw, te, h_s, torque_form):
     return ((pm - d * dw) / (1.0 + dw) - te) / (2.0 * h_s)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _genrou_psi_pp(x, p, i):
     """(psi''_d, psi''_q) of unit i from its flux states."""
     xpp = p[i, GENROU_XPP_PU]
@@ -172,12 +175,12 @@ def _genrou_psi_pp(x, p, i):
     return psi_d, psi_q
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _rotation(delta_rad):
     return complex(math.cos(delta_rad), math.sin(delta_rad))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _genrou_algebra(x, p, i, v):
     """Stator solution of unit i at terminal voltage v.
 
@@ -221,7 +224,7 @@ def genrou_admittance(p, base_mva):
     return y_g
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def genrou_norton(x, p, base_mva, out_i_n):
     """Norton currents I_N (system pu, network frame) into out_i_n."""
     for i in range(x.shape[0]):
@@ -242,7 +245,7 @@ def genrou_electrical(x, p, v_term, base_mva, out_i_term, out_te, out_xadifd):
         out_xadifd[i] = xadifd
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def genrou_derivatives(x, p, v_term, efd, pm, omega_b, base_mva, dx):
     """dx = f(x) with terminal voltages v_term (system frame), field voltages efd and
     mechanical powers pm (machine base), omega_b in rad/s.
@@ -320,7 +323,7 @@ def gencls_admittance(p, base_mva):
     return y_g
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gencls_norton(x, p, base_mva, out_i_n):
     """Norton currents I_N (system pu, network frame) into out_i_n."""
     for i in range(x.shape[0]):
@@ -328,7 +331,7 @@ def gencls_norton(x, p, base_mva, out_i_n):
         out_i_n[i] = (p[i, GENCLS_MBASE_MVA] / base_mva) * e_net / complex(p[i, GENCLS_RA_PU], p[i, GENCLS_XP_PU])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _gencls_current(x, p, i, v):
     """Terminal current (machine base, network frame) and Te of unit i."""
     e_net = p[i, GENCLS_E_PU] * _rotation(x[i, GENCLS_DELTA_RAD])
@@ -345,7 +348,7 @@ def gencls_electrical(x, p, v_term, base_mva, out_i_term, out_te):
         out_te[i] = te
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gencls_derivatives(x, p, v_term, pm, omega_b, base_mva, dx):
     """dx = f(x); H = 0 is an infinite bus (no swing equation). base_mva as for GENROU."""
     for i in range(x.shape[0]):
