@@ -89,7 +89,9 @@ ZS_P_I, ZS_P_P, ZS_Q_I, ZS_Q_P = 0, 1, 2, 3
 # write arrays their caller holds, and cannot allocate (Numba refuses to compile an
 # allocation there, so a slice copy is written as a loop). advance, shed and set_fault,
 # which allocate or call functions that do, keep the runtime; all of them can be called
-# from Python.
+# from Python. A call also copies its arguments, some 5 kB for the Model's array
+# structures, so the functions that take the Model inside the step loop are inlined into
+# their callers (``forceinline=True``, at the LLVM level).
 
 # ---- network ------------------------------------------------------------------------------
 @njit(cache=True)
@@ -232,7 +234,7 @@ def _newton_matrix(z, nl_bus, nl_jac, a):
             a[2 * s + 1, 2 * t + 1] -= zc.imag * jr[0, 1] + zc.real * jr[1, 1]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def solve_network(m):
     """Voltages of the port buses (machines and nonlinear loads) for the states m.x, into m.v.
 
@@ -298,7 +300,7 @@ def solve_network(m):
     return True
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def all_voltages(m):
     """Every bus voltage from the injections of the last network solution, into m.v."""
     z = m.z
@@ -328,7 +330,7 @@ def _scatter_pm(out, gen, pm):
         pm[gen[k]] = out[k]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def derivatives(m):
     """m.dx = f(m.x, V) with the bus voltages m.v of a network solution at m.x."""
     gr = m.xs[OFF_GR]
@@ -428,13 +430,13 @@ def _angle_spread(xs):
     return hi - lo
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def _fail(m, code):
     m.status[ST_CODE] = code
     return False
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def resolve(m):
     """Network solution at the present states (t+ after an event); False on failure."""
     if not solve_network(m):
@@ -444,7 +446,7 @@ def resolve(m):
     return True
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def step(m):
     """Advance states and voltages by one step h; False when the run must stop."""
     h = m.h_s
