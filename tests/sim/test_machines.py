@@ -159,6 +159,13 @@ def test_saturation_off_and_degenerate_fits():
 # --- every generator of the case, with its controls ---------------------------------------------
 
 
+def rotations(x, impl):
+    """e^{j delta} of each GENROU unit, the rotations its kernels take."""
+    rot = np.empty(len(x), dtype=np.complex128)
+    impl(mach.genrou_rotations)(x, rot)
+    return rot
+
+
 def _machine_at_v0(bus, impl):
     """(pack, x0, efd0 or None, pm0, derivatives kernel args) of one case machine at V0."""
     v0 = np.array([V0])
@@ -214,8 +221,9 @@ def test_case_generator_initialises_to_equilibrium(bus, impl):
         impl(mach.gencls_electrical)(x0, p, v0, BASE_MVA, i_term, te)
     else:
         xadifd = np.empty(1)
-        impl(mach.genrou_derivatives)(x0, p, v0, efd, pm, OMEGA_B, BASE_MVA, dx)
-        impl(mach.genrou_electrical)(x0, p, v0, BASE_MVA, i_term, te, xadifd)
+        rot = rotations(x0, impl)
+        impl(mach.genrou_derivatives)(x0, p, rot, v0, efd, pm, OMEGA_B, BASE_MVA, dx)
+        impl(mach.genrou_electrical)(x0, p, rot, v0, BASE_MVA, i_term, te, xadifd)
         assert xadifd[0] == pytest.approx(efd0[0], abs=1e-12)
     derivatives.append(dx)
 
@@ -237,7 +245,7 @@ def test_norton_current_minus_admittance_times_v0_is_the_generator_current(bus, 
         y_g = impl(mach.gencls_admittance)(p, BASE_MVA)
         x_norton = p[0, mach.GENCLS_XP_PU]
     else:
-        impl(mach.genrou_norton)(x0, p, BASE_MVA, i_n)
+        impl(mach.genrou_norton)(x0, p, rotations(x0, impl), BASE_MVA, i_n)
         y_g = impl(mach.genrou_admittance)(p, BASE_MVA)
         x_norton = p[0, mach.GENROU_XPP_PU]
     mbase = GENERATORS[bus][2]
@@ -272,7 +280,7 @@ def test_genrou_open_circuit_field_voltage_includes_saturation(impl):
     assert efd0[0] == pytest.approx(1.1 * (1.0 + b * (1.1 - a) ** 2 / 1.1), rel=1e-12)
     assert pm0[0] == 0.0
     dx = np.empty_like(x0)
-    impl(mach.genrou_derivatives)(x0, p, v, efd0, pm0, OMEGA_B, BASE_MVA, dx)
+    impl(mach.genrou_derivatives)(x0, p, rotations(x0, impl), v, efd0, pm0, OMEGA_B, BASE_MVA, dx)
     assert np.max(np.abs(dx)) < 1e-12
 
 
@@ -283,14 +291,16 @@ def test_genrou_swing_equation_is_power_form_without_speed_factor(impl):
     h_s = GENROU_DATA[35][4]
     derivatives = impl(mach.genrou_derivatives)
     dx = np.empty_like(x0)
-    derivatives(x0, p, v0, efd0, pm0 + 0.1, OMEGA_B, BASE_MVA, dx)
+    derivatives(x0, p, rotations(x0, impl), v0, efd0, pm0 + 0.1, OMEGA_B, BASE_MVA, dx)
     assert dx[0, mach.GENROU_DW_PU] == pytest.approx(0.1 / (2.0 * h_s), rel=1e-9)
 
     x = x0.copy()
     x[0, mach.GENROU_DW_PU] = 0.01
-    derivatives(x, p, v0, efd0, pm0, OMEGA_B, BASE_MVA, dx)
+    rot = rotations(x, impl)
+    derivatives(x, p, rot, v0, efd0, pm0, OMEGA_B, BASE_MVA, dx)
     te = np.empty(1)
-    impl(mach.genrou_electrical)(x, p, v0, BASE_MVA, np.empty(1, dtype=np.complex128), te, np.empty(1))
+    impl(mach.genrou_electrical)(x, p, rot, v0, BASE_MVA, np.empty(1, dtype=np.complex128), te,
+                                 np.empty(1))
     # No speed factor on psi'': the stator, hence Te and the flux derivatives, ignore dw.
     assert te[0] == pytest.approx(pm0[0], abs=1e-12)
     assert np.max(np.abs(dx[0, mach.GENROU_EQP_PU:])) < 1e-12
@@ -303,7 +313,8 @@ def test_genrou_field_voltage_step_raises_eqp(impl):
     v0 = np.array([V0])
     x0, efd0, pm0 = impl(mach.genrou_init)(p, v0, np.array([s0_sys(32)]), BASE_MVA)
     dx = np.empty_like(x0)
-    impl(mach.genrou_derivatives)(x0, p, v0, efd0 + 0.5, pm0, OMEGA_B, BASE_MVA, dx)
+    impl(mach.genrou_derivatives)(x0, p, rotations(x0, impl), v0, efd0 + 0.5, pm0, OMEGA_B,
+                                  BASE_MVA, dx)
     assert dx[0, mach.GENROU_EQP_PU] == pytest.approx(0.5 / GENROU_DATA[32][0], rel=1e-9)
 
 

@@ -173,6 +173,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         status=np.array([en.OK, 0, -1, 0], dtype=np.int64),
         xs=_views(x, offsets, blocks), x_n=np.zeros_like(x), k1=np.zeros_like(x), dx=dx,
         dxs=_views(dx, offsets, blocks),
+        gr_rot=np.zeros(len(gr_bus), dtype=complex),
         i_gr=np.zeros(len(gr_bus), dtype=complex), i_gc=np.zeros(len(gc_bus), dtype=complex),
         v_gr=np.zeros(len(gr_bus), dtype=complex), v_gc=np.zeros(len(gc_bus), dtype=complex),
         efd=np.zeros(len(gr_bus)), pm=np.zeros(len(gr_bus)), dw_buf=np.zeros(n_gov_max),

@@ -68,9 +68,10 @@ Model = namedtuple(
         # state (mutated in place)
         "x", "mo_state", "v", "z", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
         "status",
-        # work arrays; xs and dxs: a 2-D view of x and of dx for each model (index OFF_*)
-        "xs", "x_n", "k1", "dx", "dxs", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm", "dw_buf",
-        "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
+        # work arrays; xs and dxs: a 2-D view of x and of dx for each model (index OFF_*);
+        # gr_rot: e^{j delta} of each GENROU at the last network solution's states
+        "xs", "x_n", "k1", "dx", "dxs", "gr_rot", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm",
+        "dw_buf", "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
     ],
 )
 
@@ -244,7 +245,8 @@ def solve_network(m):
     gr = m.xs[OFF_GR]
     gc = m.xs[OFF_GC]
     mo_x = m.xs[OFF_MO]
-    mc.genrou_norton(gr, m.gr_p, m.base_mva, m.i_gr)
+    mc.genrou_rotations(gr, m.gr_rot)
+    mc.genrou_norton(gr, m.gr_p, m.gr_rot, m.base_mva, m.i_gr)
     mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
     z = m.z
     v = m.v
@@ -332,7 +334,8 @@ def _scatter_pm(out, gen, pm):
 
 @njit(cache=True, _nrt=False, forceinline=True)
 def derivatives(m):
-    """m.dx = f(m.x, V) with the bus voltages m.v of a network solution at m.x."""
+    """m.dx = f(m.x, V) with the bus voltages m.v (and the GENROU rotations m.gr_rot) of a
+    network solution at m.x."""
     gr = m.xs[OFF_GR]
     gc = m.xs[OFF_GC]
     for g in range(gr.shape[0]):
@@ -374,7 +377,8 @@ def derivatives(m):
     gv.ieesgo_pm(xg, m.sg_p, dw[:n], m.sg_pref, out[:n])
     gv.ieesgo_derivatives(xg, m.sg_p, dw[:n], m.sg_pref, m.dxs[OFF_SG])
     _scatter_pm(out, m.sg_gen, m.pm)
-    mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva, m.dxs[OFF_GR])
+    mc.genrou_derivatives(gr, m.gr_p, m.gr_rot, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
+                          m.dxs[OFF_GR])
     mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva, m.dxs[OFF_GC])
     n_ex = x_ex.shape[0]
     if n_ex:

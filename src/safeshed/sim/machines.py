@@ -181,14 +181,13 @@ def _rotation(delta_rad):
 
 
 @njit(cache=True, _nrt=False)
-def _genrou_algebra(x, p, i, v):
-    """Stator solution of unit i at terminal voltage v.
+def _genrou_algebra(x, p, i, rot, v):
+    """Stator solution of unit i at terminal voltage v; rot is its e^{j delta}.
 
     Returns I_d, I_q (machine base), Te, XadIfd, XaqI1q and the terminal current in the
     network frame on the machine base.
     """
     psi_d, psi_q = _genrou_psi_pp(x, p, i)
-    rot = _rotation(x[i, GENROU_DELTA_RAD])
     i_net = (complex(psi_d, psi_q) * rot - v) / complex(p[i, GENROU_RA_PU], p[i, GENROU_XPP_PU])
     i_dq = 1j * i_net * rot.conjugate()
     i_d = i_dq.real
@@ -225,36 +224,44 @@ def genrou_admittance(p, base_mva):
 
 
 @njit(cache=True, _nrt=False)
-def genrou_norton(x, p, base_mva, out_i_n):
-    """Norton currents I_N (system pu, network frame) into out_i_n."""
+def genrou_rotations(x, out_rot):
+    """e^{j delta} of every unit into out_rot, for genrou_norton, genrou_electrical and
+    genrou_derivatives at the same states (one cos and sin per unit and state)."""
+    for i in range(x.shape[0]):
+        out_rot[i] = _rotation(x[i, GENROU_DELTA_RAD])
+
+
+@njit(cache=True, _nrt=False)
+def genrou_norton(x, p, rot, base_mva, out_i_n):
+    """Norton currents I_N (system pu, network frame) into out_i_n; rot from genrou_rotations."""
     for i in range(x.shape[0]):
         psi_d, psi_q = _genrou_psi_pp(x, p, i)
-        e_net = complex(psi_d, psi_q) * _rotation(x[i, GENROU_DELTA_RAD])
+        e_net = complex(psi_d, psi_q) * rot[i]
         out_i_n[i] = ((p[i, GENROU_MBASE_MVA] / base_mva) * e_net
                       / complex(p[i, GENROU_RA_PU], p[i, GENROU_XPP_PU]))
 
 
 @njit(cache=True)
-def genrou_electrical(x, p, v_term, base_mva, out_i_term, out_te, out_xadifd):
+def genrou_electrical(x, p, rot, v_term, base_mva, out_i_term, out_te, out_xadifd):
     """Terminal current I_N - Y_g V (system pu), air-gap torque Te and field current XadIfd
-    (both machine base) at terminal voltages v_term."""
+    (both machine base) at terminal voltages v_term; rot from genrou_rotations."""
     for i in range(x.shape[0]):
-        _, _, te, xadifd, _, i_net = _genrou_algebra(x, p, i, v_term[i])
+        _, _, te, xadifd, _, i_net = _genrou_algebra(x, p, i, rot[i], v_term[i])
         out_i_term[i] = i_net * (p[i, GENROU_MBASE_MVA] / base_mva)
         out_te[i] = te
         out_xadifd[i] = xadifd
 
 
 @njit(cache=True, _nrt=False)
-def genrou_derivatives(x, p, v_term, efd, pm, omega_b, base_mva, dx):
+def genrou_derivatives(x, p, rot, v_term, efd, pm, omega_b, base_mva, dx):
     """dx = f(x) with terminal voltages v_term (system frame), field voltages efd and
-    mechanical powers pm (machine base), omega_b in rad/s.
+    mechanical powers pm (machine base), omega_b in rad/s; rot from genrou_rotations.
 
     base_mva is unused by the equations (they are on MBASE) and kept so that every machine
     kernel has the same interface.
     """
     for i in range(x.shape[0]):
-        i_d, i_q, te, xadifd, xaqi1q, _ = _genrou_algebra(x, p, i, v_term[i])
+        i_d, i_q, te, xadifd, xaqi1q, _ = _genrou_algebra(x, p, i, rot[i], v_term[i])
         dw = x[i, GENROU_DW_PU]
         dx[i, GENROU_DELTA_RAD] = omega_b * dw
         dx[i, GENROU_DW_PU] = swing_rate(pm[i], p[i, GENROU_D_PU], dw, te, p[i, GENROU_H_S],
