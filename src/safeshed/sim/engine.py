@@ -23,9 +23,12 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
+from types import SimpleNamespace
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
@@ -586,3 +589,43 @@ def advance(m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, ob
         if not ok:
             break
     return m.status[ST_STEP] - first
+
+
+# ---- calls from Python ---------------------------------------------------------------------
+# Passing the Model from Python unboxes each of its arrays (about 10 us a call, a tenth of an
+# environment episode's 100 control steps); a ModelRef holds it behind one reference.
+@structref.register
+class _ModelRefType(types.StructRef):
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class ModelRef(structref.StructRefProxy):
+    """A Model (field ``m``) that Python hands to compiled code as one object."""
+
+
+structref.define_proxy(ModelRef, _ModelRefType, ["m"])
+
+
+@njit(cache=True)
+def _new_model_ref(m):
+    return ModelRef(m)  # compiled and cached here, not at each process's first ModelRef(m)
+
+
+def model_ref(m):
+    """ModelRef(m); with NUMBA_DISABLE_JIT=1 a plain object with the same ``m``."""
+    return SimpleNamespace(m=m) if numba.config.DISABLE_JIT else _new_model_ref(m)
+
+
+@njit(cache=True)
+def advance_ref(ref, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, obs_out,
+                v_out, x_out, mo_out):
+    """``advance`` on ``ref.m`` (see model_ref)."""
+    return advance(ref.m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus,
+                   obs_out, v_out, x_out, mo_out)
+
+
+@njit(cache=True)
+def shed_ref(ref, fractions, shed_mw):
+    """``shed`` on ``ref.m`` (see model_ref)."""
+    return shed(ref.m, fractions, shed_mw)

@@ -76,6 +76,7 @@ class Simulator:
         en.all_voltages(self.model)
         self.v0_error_pu = float(np.abs(self.model.v - case.v0).max())
         self._initial = {name: getattr(self.model, name).copy() for name in _MUTABLE}
+        self._ref = en.model_ref(self.model)
         self._fault_steps = (-1, -1)
         self._obs_bus = case.network.observed_buses.astype(np.int64)
 
@@ -110,7 +111,7 @@ class Simulator:
         fractions = np.asarray(fractions, dtype=float)
         shed_mw = np.zeros(len(self.model.ctrl_bus))
         if np.any(fractions > 0.0):  # entering compiled code costs more than this check
-            en.shed(self.model, fractions, shed_mw)
+            en.shed_ref(self._ref, fractions, shed_mw)
         return shed_mw
 
     def advance(self, n_steps: int, sample_every: int) -> np.ndarray:
@@ -118,8 +119,8 @@ class Simulator:
         first = self.model.status[en.ST_STEP]
         n_rows = (first + n_steps) // sample_every - first // sample_every
         obs = np.full((n_rows, len(self._obs_bus)), np.nan)
-        en.advance(self.model, n_steps, *self._fault_steps, sample_every, self._obs_bus, obs,
-                   *_NO_ROWS)
+        en.advance_ref(self._ref, n_steps, *self._fault_steps, sample_every, self._obs_bus, obs,
+                       *_NO_ROWS)
         return obs
 
     def control_step(self, fractions: np.ndarray, n_steps: int, sample_every: int
@@ -151,8 +152,9 @@ class Simulator:
             n = stop - done
             if n <= 0:
                 continue
-            taken = en.advance(m, n, *self._fault_steps, 1, self._obs_bus[:0], no_obs,
-                               v[done + 1:stop + 1], x[done + 1:stop + 1], mo[done + 1:stop + 1])
+            taken = en.advance_ref(self._ref, n, *self._fault_steps, 1, self._obs_bus[:0],
+                                   no_obs, v[done + 1:stop + 1], x[done + 1:stop + 1],
+                                   mo[done + 1:stop + 1])
             fon[done + 1:stop + 1] = m.ctrl_fon
             done += taken
             if taken < n:
