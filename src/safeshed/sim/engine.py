@@ -23,9 +23,12 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
+from types import SimpleNamespace
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
@@ -68,9 +71,10 @@ Model = namedtuple(
         # state (mutated in place)
         "x", "mo_state", "v", "z", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
         "status",
-        # work arrays
-        "x_n", "k1", "k2", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm", "dw_buf", "out_buf",
-        "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
+        # work arrays; xs and dxs: a 2-D view of x and of dx for each model (index OFF_*);
+        # gr_rot: e^{j delta} of each GENROU at the last network solution's states
+        "xs", "x_n", "k1", "dx", "dxs", "gr_rot", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm",
+        "dw_buf", "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
     ],
 )
 
@@ -81,17 +85,17 @@ FAULT_Y, FAULT_BUS, FAULT_ON = 0, 1, 2
 ZS_P_I, ZS_P_P, ZS_Q_I, ZS_Q_P = 0, 1, 2, 3
 
 
-# A compiled function that takes the Model updates the reference count of every array in it
-# on entry and exit (about 0.3 us, the cost of a whole motor evaluation), so helpers called
-# several times per step take the few arrays they use instead.
-
-# ---- views of the flat state vector ---------------------------------------------------------
-@njit(cache=True)
-def _view(x, offsets, which, n_states):
-    start = offsets[which]
-    stop = offsets[which + 1]
-    return x[start:stop].reshape((stop - start) // n_states, n_states)
-
+# Reference counting. A compiled function increments and decrements the reference count of
+# every array it receives (all of them for the Model, about 0.3 us) and of every view it
+# makes; on the stepping path that was a third of the run time. The functions called once
+# or more per step, here and in the model modules, are therefore compiled with
+# ``_nrt=False`` (Numba's switch for its reference-counting runtime): they only read and
+# write arrays their caller holds, and cannot allocate (Numba refuses to compile an
+# allocation there, so a slice copy is written as a loop). advance, shed and set_fault,
+# which allocate or call functions that do, keep the runtime; all of them can be called
+# from Python. A call also copies its arguments, some 5 kB for the Model's array
+# structures, so the functions that take the Model inside the step loop are inlined into
+# their callers (``forceinline=True``, at the LLVM level).
 
 # ---- network ------------------------------------------------------------------------------
 @njit(cache=True)
@@ -118,7 +122,7 @@ def refactor(m):
     m.z[:, :] = np.linalg.inv(y)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _solve_real(a, b, n):
     """Solve a[:n, :n] x = b[:n] in place (b becomes x), Gaussian elimination, partial pivoting."""
     for col in range(n):
@@ -148,7 +152,7 @@ def _solve_real(a, b, n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _zs_current(v, s0, v0, frac, vbreak):
     """Current and (dI/dVr, dI/dVi) of the non-impedance part of a static load record.
 
@@ -168,7 +172,7 @@ def _zs_current(v, s0, v0, frac, vbreak):
     return y * v, y + v * dy * (v.real / vm), 1j * y + v * dy * (v.imag / vm)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _nonlinear_injections(mo_cst, mo_slot, mo_state, zs_slot, zs_ctrl, zs_s0, zs_v0, zs_frac,
                           zs_vbreak, ctrl_fon, mo_x, nl_v, nl_j, nl_jac):
     """Injections J (into the network) at the nonlinear buses and their dJ/dV blocks.
@@ -201,7 +205,7 @@ def _nonlinear_injections(mo_cst, mo_slot, mo_state, zs_slot, zs_ctrl, zs_s0, zs
         nl_jac[s, 1, 1] -= fon * d_vi.imag
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
     """Newton residual at nl_v into nl_rhs (negated); returns its largest magnitude."""
     n_nl = nl_bus.shape[0]
@@ -217,7 +221,7 @@ def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _newton_matrix(z, nl_bus, nl_jac, a):
     """I - Z_nn dJ/dV in real 2x2 blocks, into a."""
     n_nl = nl_bus.shape[0]
@@ -234,17 +238,18 @@ def _newton_matrix(z, nl_bus, nl_jac, a):
             a[2 * s + 1, 2 * t + 1] -= zc.imag * jr[0, 1] + zc.real * jr[1, 1]
 
 
-@njit(cache=True)
-def solve_network(m, x):
-    """Voltages of the port buses (machines and nonlinear loads) for states x, into m.v.
+@njit(cache=True, _nrt=False, forceinline=True)
+def solve_network(m):
+    """Voltages of the port buses (machines and nonlinear loads) for the states m.x, into m.v.
 
     The other buses' voltages follow from the same injections (``all_voltages``); only the
     ports are needed to advance the states. Returns False when the Newton iteration fails.
     """
-    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
-    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
-    mc.genrou_norton(gr, m.gr_p, m.base_mva, m.i_gr)
+    gr = m.xs[OFF_GR]
+    gc = m.xs[OFF_GC]
+    mo_x = m.xs[OFF_MO]
+    mc.genrou_rotations(gr, m.gr_rot)
+    mc.genrou_norton(gr, m.gr_p, m.gr_rot, m.base_mva, m.i_gr)
     mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
     z = m.z
     v = m.v
@@ -300,7 +305,7 @@ def solve_network(m, x):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, forceinline=True)
 def all_voltages(m):
     """Every bus voltage from the injections of the last network solution, into m.v."""
     z = m.z
@@ -318,23 +323,24 @@ def all_voltages(m):
 
 
 # ---- differential equations ---------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _gather_dw(gr, gen, dw):
     for k in range(gen.shape[0]):
         dw[k] = gr[gen[k], mc.GENROU_DW_PU]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _scatter_pm(out, gen, pm):
     for k in range(gen.shape[0]):
         pm[gen[k]] = out[k]
 
 
-@njit(cache=True)
-def derivatives(m, x, dx):
-    """dx = f(x, V) with the bus voltages m.v of a network solution at x."""
-    gr = _view(x, m.offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, m.offsets, OFF_GC, mc.GENCLS_N_STATES)
+@njit(cache=True, _nrt=False, forceinline=True)
+def derivatives(m):
+    """m.dx = f(m.x, V) with the bus voltages m.v (and the GENROU rotations m.gr_rot) of a
+    network solution at m.x."""
+    gr = m.xs[OFF_GR]
+    gc = m.xs[OFF_GC]
     for g in range(gr.shape[0]):
         m.v_gr[g] = m.v[m.gr_bus[g]]
     for g in range(gc.shape[0]):
@@ -343,7 +349,7 @@ def derivatives(m, x, dx):
     for g in range(gr.shape[0]):
         m.efd[g] = m.gr_efd0[g]
         m.pm[g] = m.gr_pm0[g]
-    x_ex = _view(x, m.offsets, OFF_EX, ex.IEEET1_N_STATES)
+    x_ex = m.xs[OFF_EX]
     for e in range(x_ex.shape[0]):
         m.efd[m.ex_gen[e]] = x_ex[e, ex.IEEET1_EFD_PU]
     # One block per governor model (kernels passed as arguments would be called indirectly):
@@ -352,45 +358,39 @@ def derivatives(m, x, dx):
     out = m.out_buf
     n = m.tg_gen.shape[0]
     _gather_dw(gr, m.tg_gen, dw)
-    xg = _view(x, m.offsets, OFF_TG, gv.TGOV1_N_STATES)
+    xg = m.xs[OFF_TG]
     gv.tgov1_pm(xg, m.tg_p, dw[:n], m.tg_pref, out[:n])
-    gv.tgov1_derivatives(xg, m.tg_p, dw[:n], m.tg_pref,
-                         _view(dx, m.offsets, OFF_TG, gv.TGOV1_N_STATES))
+    gv.tgov1_derivatives(xg, m.tg_p, dw[:n], m.tg_pref, m.dxs[OFF_TG])
     _scatter_pm(out, m.tg_gen, m.pm)
     n = m.g1_gen.shape[0]
     _gather_dw(gr, m.g1_gen, dw)
-    xg = _view(x, m.offsets, OFF_G1, gv.IEEEG1_N_STATES)
+    xg = m.xs[OFF_G1]
     gv.ieeeg1_pm(xg, m.g1_p, dw[:n], m.g1_pref, out[:n])
-    gv.ieeeg1_derivatives(xg, m.g1_p, dw[:n], m.g1_pref,
-                          _view(dx, m.offsets, OFF_G1, gv.IEEEG1_N_STATES))
+    gv.ieeeg1_derivatives(xg, m.g1_p, dw[:n], m.g1_pref, m.dxs[OFF_G1])
     _scatter_pm(out, m.g1_gen, m.pm)
     n = m.ga_gen.shape[0]
     _gather_dw(gr, m.ga_gen, dw)
-    xg = _view(x, m.offsets, OFF_GA, gv.GAST_N_STATES)
+    xg = m.xs[OFF_GA]
     gv.gast_pm(xg, m.ga_p, dw[:n], m.ga_pref, out[:n])
-    gv.gast_derivatives(xg, m.ga_p, dw[:n], m.ga_pref,
-                        _view(dx, m.offsets, OFF_GA, gv.GAST_N_STATES))
+    gv.gast_derivatives(xg, m.ga_p, dw[:n], m.ga_pref, m.dxs[OFF_GA])
     _scatter_pm(out, m.ga_gen, m.pm)
     n = m.sg_gen.shape[0]
     _gather_dw(gr, m.sg_gen, dw)
-    xg = _view(x, m.offsets, OFF_SG, gv.IEESGO_N_STATES)
+    xg = m.xs[OFF_SG]
     gv.ieesgo_pm(xg, m.sg_p, dw[:n], m.sg_pref, out[:n])
-    gv.ieesgo_derivatives(xg, m.sg_p, dw[:n], m.sg_pref,
-                          _view(dx, m.offsets, OFF_SG, gv.IEESGO_N_STATES))
+    gv.ieesgo_derivatives(xg, m.sg_p, dw[:n], m.sg_pref, m.dxs[OFF_SG])
     _scatter_pm(out, m.sg_gen, m.pm)
-    mc.genrou_derivatives(gr, m.gr_p, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
-                          _view(dx, m.offsets, OFF_GR, mc.GENROU_N_STATES))
-    mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva,
-                          _view(dx, m.offsets, OFF_GC, mc.GENCLS_N_STATES))
+    mc.genrou_derivatives(gr, m.gr_p, m.gr_rot, m.v_gr, m.efd, m.pm, m.omega_b, m.base_mva,
+                          m.dxs[OFF_GR])
+    mc.gencls_derivatives(gc, m.gc_p, m.v_gc, m.gc_pm0, m.omega_b, m.base_mva, m.dxs[OFF_GC])
     n_ex = x_ex.shape[0]
     if n_ex:
         vt = m.vt_buf[:n_ex]
         for e in range(n_ex):
             vt[e] = abs(m.v_gr[m.ex_gen[e]])
-        ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref,
-                              _view(dx, m.offsets, OFF_EX, ex.IEEET1_N_STATES))
-    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
-    mo_dx = _view(dx, m.offsets, OFF_MO, am.N_CONT)
+        ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref, m.dxs[OFF_EX])
+    mo_x = m.xs[OFF_MO]
+    mo_dx = m.dxs[OFF_MO]
     for r in range(mo_x.shape[0]):
         # the motor kernels read their continuous states from the state row
         for k in range(am.N_CONT):
@@ -400,17 +400,17 @@ def derivatives(m, x, dx):
                                m.f_bus[slot], mo_dx[r])
 
 
-@njit(cache=True)
-def clip_states(x, offsets, ex_p, tg_p, g1_p, ga_p):
+@njit(cache=True, _nrt=False)
+def clip_states(xs, ex_p, tg_p, g1_p, ga_p):
     """Hold limited states inside their limits after an explicit stage (non-windup)."""
-    ex.ieeet1_clip_states(_view(x, offsets, OFF_EX, ex.IEEET1_N_STATES), ex_p)
-    gv.tgov1_clip_states(_view(x, offsets, OFF_TG, gv.TGOV1_N_STATES), tg_p)
-    gv.ieeeg1_clip_states(_view(x, offsets, OFF_G1, gv.IEEEG1_N_STATES), g1_p)
-    gv.gast_clip_states(_view(x, offsets, OFF_GA, gv.GAST_N_STATES), ga_p)
+    ex.ieeet1_clip_states(xs[OFF_EX], ex_p)
+    gv.tgov1_clip_states(xs[OFF_TG], tg_p)
+    gv.ieeeg1_clip_states(xs[OFF_G1], g1_p)
+    gv.gast_clip_states(xs[OFF_GA], ga_p)
 
 
 # ---- one step, events, shedding ------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _finite(x, v, ports):
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
@@ -422,10 +422,10 @@ def _finite(x, v, ports):
     return True
 
 
-@njit(cache=True)
-def _angle_spread(x, offsets):
-    gr = _view(x, offsets, OFF_GR, mc.GENROU_N_STATES)
-    gc = _view(x, offsets, OFF_GC, mc.GENCLS_N_STATES)
+@njit(cache=True, _nrt=False)
+def _angle_spread(xs):
+    gr = xs[OFF_GR]
+    gc = xs[OFF_GC]
     lo = math.inf
     hi = -math.inf
     for g in range(gr.shape[0]):
@@ -437,45 +437,47 @@ def _angle_spread(x, offsets):
     return hi - lo
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, forceinline=True)
 def _fail(m, code):
     m.status[ST_CODE] = code
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, forceinline=True)
 def resolve(m):
     """Network solution at the present states (t+ after an event); False on failure."""
-    if not solve_network(m, m.x):
+    if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, forceinline=True)
 def step(m):
     """Advance states and voltages by one step h; False when the run must stop."""
     h = m.h_s
     x = m.x
-    m.x_n[:] = x
-    derivatives(m, x, m.k1)
     for i in range(x.shape[0]):
+        m.x_n[i] = x[i]
+    derivatives(m)
+    for i in range(x.shape[0]):
+        m.k1[i] = m.dx[i]
         x[i] = m.x_n[i] + h * m.k1[i]
-    clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
-    if not solve_network(m, x):
+    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
-    derivatives(m, x, m.k2)
+    derivatives(m)
     for i in range(x.shape[0]):
-        x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.k2[i])
-    clip_states(x, m.offsets, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
-    if not solve_network(m, x):
+        x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.dx[i])
+    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
     m.status[ST_STEP] += 1
     # post-step: bus frequencies from the angle change, then the motors' discrete logic
-    mo_x = _view(x, m.offsets, OFF_MO, am.N_CONT)
+    mo_x = m.xs[OFF_MO]
     for s in range(m.nl_bus.shape[0]):
         theta = math.atan2(m.v[m.nl_bus[s]].imag, m.v[m.nl_bus[s]].real)
         d = theta - m.theta_prev[s]
@@ -494,7 +496,7 @@ def step(m):
             mo_x[r, k] = m.mo_state[r, k]
     if changed and not resolve(m):
         return False
-    if _angle_spread(x, m.offsets) > m.sync_limit_rad:
+    if _angle_spread(m.xs) > m.sync_limit_rad:
         if m.status[ST_SYNC_LOST_STEP] < 0:
             m.status[ST_SYNC_LOST_STEP] = m.status[ST_STEP]
         if m.stop_on_sync_loss:
@@ -587,3 +589,43 @@ def advance(m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, ob
         if not ok:
             break
     return m.status[ST_STEP] - first
+
+
+# ---- calls from Python ---------------------------------------------------------------------
+# Passing the Model from Python unboxes each of its arrays (about 10 us a call, a tenth of an
+# environment episode's 100 control steps); a ModelRef holds it behind one reference.
+@structref.register
+class _ModelRefType(types.StructRef):
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class ModelRef(structref.StructRefProxy):
+    """A Model (field ``m``) that Python hands to compiled code as one object."""
+
+
+structref.define_proxy(ModelRef, _ModelRefType, ["m"])
+
+
+@njit(cache=True)
+def _new_model_ref(m):
+    return ModelRef(m)  # compiled and cached here, not at each process's first ModelRef(m)
+
+
+def model_ref(m):
+    """ModelRef(m); with NUMBA_DISABLE_JIT=1 a plain object with the same ``m``."""
+    return SimpleNamespace(m=m) if numba.config.DISABLE_JIT else _new_model_ref(m)
+
+
+@njit(cache=True)
+def advance_ref(ref, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, obs_out,
+                v_out, x_out, mo_out):
+    """``advance`` on ``ref.m`` (see model_ref)."""
+    return advance(ref.m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus,
+                   obs_out, v_out, x_out, mo_out)
+
+
+@njit(cache=True)
+def shed_ref(ref, fractions, shed_mw):
+    """``shed`` on ``ref.m`` (see model_ref)."""
+    return shed(ref.m, fractions, shed_mw)
