@@ -132,6 +132,13 @@ Per claim, the figure seed's run: lowest observed voltage after clearing, at +0.
     [#num(c.figure_seed.f_min)], [#num(c.figure_seed.shed_mw, digits: 1)])).flatten(),
 )
 
+#let controllable = S.baselines.max_shed.at(0).shed_mw
+#for c in S.claims.filter(c => c.ours_envelope_met) [
+  In claim #c.id, #c.method meets the envelope on the bus-#c.bus fault by shedding
+  #num(c.figure_seed.shed_mw, digits: 1) MW of the #num(controllable, digits: 1) MW of
+  controllable load (#pct(c.figure_seed.shed_mw / controllable)).
+]
+
 #for r in P.responses {
   figure(image(fig(r.name), width: 62%),
     caption: [As the paper's Fig. #r.number: #r.method (#r.role ARS, seed #S.figure_seed) on

@@ -7,6 +7,7 @@ Data: the ``trajectories.npz`` of an evaluation (safeshed.eval.evaluate).
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -63,13 +64,16 @@ def response_figure(r: Response, observed: list[int], envelope: Envelope, title:
     fig = Figure(figsize=(3.5, 3.6), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
     _draw_envelope(top, envelope, r, end_s)
-    for colour, bus in zip(COLOURS, observed):
+    for colour, bus in zip(itertools.cycle(COLOURS), observed):
         j = int(np.flatnonzero(r.buses == bus)[0])
         top.plot(r.t_s, r.v_pu[:, j], color=colour, label=f"bus {bus}")
     top.set(ylabel="voltage (pu)", ylim=(0.0, 1.2), title=title)
     top.legend(loc="lower right", ncols=3)
-    for colour, bus, k in zip(COLOURS, r.controlled_bus, range(len(r.controlled_bus))):
-        bottom.plot(r.t_s, r.remaining[:, k], color=colour, drawstyle="steps-post",
+    # line styles as well as colours: controlled buses often shed alike and overlap
+    for k, (colour, style, bus) in enumerate(zip(itertools.cycle(COLOURS),
+                                                 itertools.cycle(("-", "--", ":", "-.")),
+                                                 r.controlled_bus)):
+        bottom.plot(r.t_s, r.remaining[:, k], color=colour, ls=style, drawstyle="steps-post",
                     label=f"bus {bus}")
     bottom.set(xlabel="time (s)", ylabel="load remaining", ylim=(-0.05, 1.05),
                xlim=(0.0, end_s))
@@ -94,7 +98,8 @@ def comparison_figure(responses: dict[str, list[Response]], observed: list[int],
     for col, bus in enumerate(faults):
         top, bottom = axes[0, col], axes[1, col]
         drawn = False
-        for (colour, style), (name, rs) in zip(COMPARISON_STYLES, responses.items()):
+        for (colour, style), (name, rs) in zip(itertools.cycle(COMPARISON_STYLES),
+                                               responses.items()):
             r = next(x for x in rs if x.bus == bus)
             if not drawn:
                 _draw_envelope(top, envelope, r, end_s)

@@ -4,6 +4,8 @@ the envelope with its Clopper-Pearson interval, and the mean load shed with its 
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
@@ -19,7 +21,7 @@ def seed_statistics_figure(stats: pd.DataFrame) -> Figure:
     faults = list(dict.fromkeys(zip(stats["bus"], stats["duration_s"])))
     width = 0.8 / len(faults)
     x = np.arange(len(controllers))
-    for j, (colour, (bus, duration)) in enumerate(zip(COLOURS, faults)):
+    for j, (colour, (bus, duration)) in enumerate(zip(itertools.cycle(COLOURS), faults)):
         part = stats[(stats["bus"] == bus) & (stats["duration_s"] == duration)]
         part = part.set_index("controller").loc[controllers]
         pos = x - 0.4 + width * (j + 0.5)

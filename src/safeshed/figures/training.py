@@ -3,6 +3,8 @@ seed (data: each run's ``training_log.csv``)."""
 
 from __future__ import annotations
 
+import itertools
+
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -13,7 +15,7 @@ from safeshed.figures.style import COLOURS, styled
 def training_figure(logs: dict[str, dict[int, pd.DataFrame]]) -> Figure:
     fig = Figure(figsize=(7.0, 2.6), layout="constrained")
     ret, lam, vio = fig.subplots(1, 3, sharex=True)
-    for colour, (method, per_seed) in zip(COLOURS, logs.items()):
+    for colour, (method, per_seed) in zip(itertools.cycle(COLOURS), logs.items()):
         for k, (seed, log) in enumerate(sorted(per_seed.items())):
             label = method if k == 0 else None
             ret.plot(log["iteration"], log["reward_mean"], color=colour, alpha=0.8, lw=0.8,
