@@ -3,7 +3,7 @@
 # Keys here override config/config.yaml. Outputs go to their own folder so a smoke run never
 # mixes with a full one.
 results_dir: results/smoke
-logs_dir: logs/smoke
+logs_dir: results/smoke/logs
 figures_dir: results/smoke/figures
 paper_pdf: results/smoke/paper/replication.pdf
 faults:

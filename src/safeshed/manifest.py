@@ -33,8 +33,9 @@ def _git(*args: str) -> str | None:
 
 
 def job_times(logs_dir: Path) -> dict:
-    """Totals over every job's Snakemake benchmark table under ``logs_dir``: wall seconds
-    (summed, so two jobs side by side count twice), CPU seconds and the largest RSS."""
+    """Totals over every job's Snakemake benchmark table under ``logs_dir`` (the last run of
+    each job that ran there): wall seconds (summed, so two jobs side by side count twice),
+    CPU seconds and the largest RSS of a job's main process, in MB."""
     per_rule: dict[str, float] = {}
     wall = cpu = 0.0
     peak_mb = 0.0
