@@ -15,6 +15,9 @@ for role in ("standard_method", "safe_method"):
     if config["evaluation"][role] not in config["trained_methods"]:
         raise ValueError(f"config/config.yaml: field 'evaluation.{role}': "
                          f"{config['evaluation'][role]!r} is not one of 'trained_methods'")
+if config["evaluation"]["figure_seed"] not in config["seeds"]:
+    raise ValueError(f"config/config.yaml: field 'evaluation.figure_seed': "
+                     f"{config['evaluation']['figure_seed']} is not one of 'seeds'")
 
 RESULTS = config["results_dir"]
 LOGS = config["logs_dir"]

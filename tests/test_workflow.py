@@ -28,6 +28,20 @@ def test_schema_rejects_an_unknown_key(tmp_path):
     assert "motor_shares" in result.stdout + result.stderr
 
 
+@pytest.mark.parametrize("override, field", [
+    ("trained_methods: [ars, bogus]\n", "trained_methods"),
+    ("evaluation: {figure_seed: 9}\n", "evaluation.figure_seed"),
+    ("trained_methods: [ars, sars_dual]\n", "evaluation.safe_method"),
+])
+def test_inconsistent_method_and_seed_choices_are_named(tmp_path, override, field):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(override)
+    result = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "--configfile", str(bad)],
+                            capture_output=True, text=True, cwd=ROOT)
+    assert result.returncode != 0
+    assert f"field '{field}'" in result.stdout + result.stderr
+
+
 def test_readme_rule_graph_is_current():
     result = subprocess.run([*SNAKEMAKE, "--rulegraph", "mermaid-js"], capture_output=True,
                             text=True, cwd=ROOT, check=True)
