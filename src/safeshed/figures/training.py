@@ -25,7 +25,6 @@ def training_figure(logs: dict[str, dict[int, pd.DataFrame]]) -> Figure:
             vio.plot(log["iteration"], log["violation_fraction"], color=colour, alpha=0.8,
                      lw=0.8, label=label)
     ret.set(xlabel="iteration", ylabel="mean episode reward (without $\\lambda f$)")
-    ret.set_yscale("symlog", linthresh=100.0)
     lam.set(xlabel="iteration", ylabel="$\\lambda$")
     lam.set_yscale("symlog", linthresh=1e-3)
     vio.set(xlabel="iteration", ylabel="rollouts violating safety", ylim=(-0.02, 1.02))
