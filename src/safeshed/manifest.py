@@ -16,6 +16,8 @@ import pandas as pd
 
 from safeshed.atomic import write_text
 
+CODE = ("src", "workflow", "Snakefile", "config", "paper/replication.typ", "pyproject.toml",
+        "requirements")
 PACKAGES = ("safeshed", "numpy", "scipy", "numba", "joblib", "matplotlib", "pandas",
             "snakemake", "gymnasium", "typst")
 
@@ -60,11 +62,13 @@ def write_manifest(path: Path, config: dict, figures: list[Path], scripts: dict[
             versions[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             versions[name] = None
-    status = _git("status", "--porcelain")
+    # the run's own outputs (figures, paper) are tracked and rewritten by it: only the code
+    # and configuration tell whether the commit made them
+    status = _git("status", "--porcelain", "--", *CODE)
     document = {
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "commit": _git("rev-parse", "HEAD"),
-        "uncommitted_changes": None if status is None else bool(status),
+        "uncommitted_code_changes": None if status is None else bool(status),
         "config_sha256": hashlib.sha256(json.dumps(config, sort_keys=True).encode()
                                         ).hexdigest(),
         "python": platform.python_version(),
