@@ -8,16 +8,15 @@ import pytest
 from safeshed.case.build import make_case
 from safeshed.errors import InputError
 from safeshed.eval.episodes import no_controller, run_in_env, run_uvls
-from safeshed.eval.evaluate import env_for
 from safeshed.eval.uvls import UVLSStage, stages_from_config
-from safeshed.rl.env import Task
+from safeshed.rl.env import Task, env_from_config
 
 BUS4 = Task(4, 0.15)
 
 
 @pytest.fixture(scope="module")
 def env(project_config):
-    return env_for(project_config, make_case(project_config), [BUS4])
+    return env_from_config(project_config, make_case(project_config), [BUS4])
 
 
 def scripted(env, shed_at: dict[int, np.ndarray]):

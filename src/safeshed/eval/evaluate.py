@@ -16,29 +16,18 @@ import pandas as pd
 from joblib import Parallel, delayed
 
 from safeshed.atomic import atomic_path
-from safeshed.case.artifact import Case, load_case
+from safeshed.case.artifact import load_case
 from safeshed.errors import InputError
 from safeshed.eval.episodes import (Run, max_shed_controller, no_controller, policy_controller,
                                     run_in_env, run_uvls)
 from safeshed.eval.metrics import run_metrics
 from safeshed.eval.uvls import stages_from_config
 from safeshed.npzfile import save_npz
-from safeshed.rl.env import EnvironmentSettings, LoadSheddingEnv, Task
-from safeshed.rl.reward import RewardSpec
+from safeshed.rl.env import LoadSheddingEnv, Task, env_from_config
 from safeshed.sim import acmotor as am
-from safeshed.sim.report import Envelope
-from safeshed.sim.settings import parse_settings
 
 BASELINES = ("no_control", "uvls", "max_shed")
 TRAJECTORY_FORMAT = "safeshed-evaluation-trajectories"
-
-
-def env_for(config: dict, case: Case, tasks: list[Task], source: str = "config"
-             ) -> LoadSheddingEnv:
-    return LoadSheddingEnv(case, parse_settings(config, source),
-                           Envelope.from_config(config, source),
-                           RewardSpec.from_config(config, source),
-                           EnvironmentSettings.from_config(config, source), tasks)
 
 
 def run_controller(config: dict, env: LoadSheddingEnv, controller: str, policy: Path | None,
@@ -78,7 +67,7 @@ def evaluate_to_files(config: dict, case_path: Path, controller: str, policy: Pa
                       tasks: list[Task], metrics_csv: Path, trajectories: Path,
                       source: str = "config") -> pd.DataFrame:
     """Metrics (one row per task) and full trajectories of a controller on ``tasks``."""
-    env = env_for(config, load_case(case_path), tasks, source)
+    env = env_from_config(config, load_case(case_path), tasks, source)
     runs = run_controller(config, env, controller, policy, tasks, source)
     table = metrics_table(env, runs)
     table.insert(0, "controller", controller)
@@ -102,7 +91,7 @@ def evaluate_to_files(config: dict, case_path: Path, controller: str, policy: Pa
 
 def _grid_chunk(config: dict, case_path: Path, controller: str, policy: Path | None,
                 tasks: list[Task], source: str) -> pd.DataFrame:
-    env = env_for(config, load_case(case_path), tasks, source)
+    env = env_from_config(config, load_case(case_path), tasks, source)
     return metrics_table(env, run_controller(config, env, controller, policy, tasks,
                                                      source))
 

@@ -195,6 +195,15 @@ class LoadSheddingEnv(gymnasium.Env):
         return observation, float(reward), terminated, truncated, info
 
 
+def env_from_config(config: dict, case: Case, tasks: list[Task], source: str = "config"
+                    ) -> LoadSheddingEnv:
+    """The environment of a configuration, on a built case, with these tasks."""
+    return LoadSheddingEnv(case, parse_settings(config, source),
+                           Envelope.from_config(config, source),
+                           RewardSpec.from_config(config, source),
+                           EnvironmentSettings.from_config(config, source), tasks)
+
+
 def make_env(config_path: str | Path = "config/config.yaml", which: str = "training"
              ) -> LoadSheddingEnv:
     """The environment of a configuration file (the entry point of ENV_ID)."""
@@ -203,11 +212,8 @@ def make_env(config_path: str | Path = "config/config.yaml", which: str = "train
 
     config = load_config([config_path])
     source = str(config_path)
-    return LoadSheddingEnv(make_case(config, source), parse_settings(config, source),
-                           Envelope.from_config(config, source),
-                           RewardSpec.from_config(config, source),
-                           EnvironmentSettings.from_config(config, source),
-                           tasks_from_config(config, which, source))
+    return env_from_config(config, make_case(config, source),
+                           tasks_from_config(config, which, source), source)
 
 
 if ENV_ID not in gymnasium.registry:

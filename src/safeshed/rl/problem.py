@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from safeshed.rl.ars import Rollout, rollout_stats
-from safeshed.rl.env import EnvironmentSettings, LoadSheddingEnv, Task
+from safeshed.rl.env import EnvironmentSettings, LoadSheddingEnv, Task, env_from_config
 
 _ENVS: dict[tuple[str, int], LoadSheddingEnv] = {}
 
@@ -51,16 +51,9 @@ class LoadSheddingProblem:
         key = (hashlib.sha256(self.config_json.encode()).hexdigest(), threading.get_ident())
         if key not in _ENVS:
             from safeshed.case.build import make_case
-            from safeshed.rl.reward import RewardSpec
-            from safeshed.sim.report import Envelope
-            from safeshed.sim.settings import parse_settings
 
             config = self.config
-            _ENVS[key] = LoadSheddingEnv(make_case(config), parse_settings(config),
-                                         Envelope.from_config(config),
-                                         RewardSpec.from_config(config),
-                                         EnvironmentSettings.from_config(config),
-                                         list(self.task_list))
+            _ENVS[key] = env_from_config(config, make_case(config), list(self.task_list))
         return _ENVS[key]
 
     def fast_rollout(self, theta: np.ndarray, shapes: list[tuple[int, int]], mean: np.ndarray,
