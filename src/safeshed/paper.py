@@ -11,6 +11,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import typst
+
 from safeshed.atomic import atomic_path, write_text
 from safeshed.errors import InputError
 
@@ -32,8 +34,6 @@ def build_paper(source: Path, pdf: Path, inputs_json: Path, config: dict, respon
             raise InputError("must lie inside the project folder (typst reads only there)",
                              field=key, value=path)
         sys_inputs[key] = "/" + resolved.relative_to(root).as_posix()
-    import typst
-
     with atomic_path(pdf) as tmp:
         try:
             typst.compile(str(source), output=str(tmp), root=str(root), sys_inputs=sys_inputs)

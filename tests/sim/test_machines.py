@@ -237,7 +237,6 @@ def test_case_generator_initialises_to_equilibrium(bus, impl):
 
 @pytest.mark.parametrize("bus", [30, 35, 39])
 def test_norton_current_minus_admittance_times_v0_is_the_generator_current(bus, impl):
-    v0 = np.array([V0])
     p, x0, efd0, _ = _machine_at_v0(bus, impl)
     i_n = np.empty(1, dtype=np.complex128)
     if efd0 is None:

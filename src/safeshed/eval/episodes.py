@@ -21,7 +21,7 @@ from safeshed.eval.uvls import UVLSStage, uvls_schedule
 from safeshed.rl.env import LoadSheddingEnv, Task
 from safeshed.rl.policy import act, layer_shapes
 from safeshed.rl.training import load_policy
-from safeshed.sim.simulator import Fault, Trajectory
+from safeshed.sim.simulator import Trajectory
 
 Controller = Callable[[np.ndarray], np.ndarray]
 
@@ -76,12 +76,6 @@ def max_shed_controller(env: LoadSheddingEnv) -> Controller:
     return controller
 
 
-def fault_of(env: LoadSheddingEnv, task: Task) -> Fault | None:
-    if task.duration_s == 0.0:
-        return None
-    return Fault(task.bus, task.duration_s, env.sim.settings.fault_start_s)
-
-
 def run_in_env(env: LoadSheddingEnv, controller: Controller, task: Task) -> Run:
     obs, _ = env.reset(options={"task": task})
     steps_per_control = env._steps_per_control
@@ -101,9 +95,9 @@ def run_in_env(env: LoadSheddingEnv, controller: Controller, task: Task) -> Run:
 
 def run_uvls(env: LoadSheddingEnv, stages: tuple[UVLSStage, ...], task: Task) -> Run:
     horizon = env.sim.settings.steps(env.sim.settings.horizon_s, "simulation.horizon_s")
-    schedule = uvls_schedule(env.sim, fault_of(env, task), stages, horizon)
+    schedule = uvls_schedule(env.sim, env.fault_of(task), stages, horizon)
     return Run(task, replay(env, task, schedule), schedule, math.nan)
 
 
 def replay(env: LoadSheddingEnv, task: Task, schedule: dict[int, np.ndarray]) -> Trajectory:
-    return env.sim.simulate(fault_of(env, task), shed_schedule=schedule)
+    return env.sim.simulate(env.fault_of(task), shed_schedule=schedule)

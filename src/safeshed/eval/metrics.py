@@ -22,7 +22,7 @@ FAILED = ("diverged", "network solution failed")
 def run_metrics(run: Run, envelope: Envelope, max_v_pu: float, observed_bus: np.ndarray,
                 ctrl_p_mw: np.ndarray, fault_start_s: float, sample_s: float) -> dict:
     tr, task = run.trajectory, run.task
-    clearing_s = fault_start_s + task.duration_s if task.duration_s > 0 else fault_start_s
+    clearing_s = fault_start_s + task.duration_s
     v = np.column_stack([tr.v_of(int(b)) for b in observed_bus])
     after = tr.t_s - clearing_s
     window = envelope.window_of(after)

@@ -121,6 +121,12 @@ class LoadSheddingEnv(gymnasium.Env):
         self.task: Task | None = None
         self._control = 0
 
+    def fault_of(self, task: Task) -> Fault | None:
+        """The simulator's fault of a task (None: no fault)."""
+        if task.duration_s == 0.0:
+            return None
+        return Fault(task.bus, task.duration_s, self.sim.settings.fault_start_s)
+
     # -- gymnasium API ------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -132,7 +138,7 @@ class LoadSheddingEnv(gymnasium.Env):
             task = self.tasks[int(self.np_random.integers(len(self.tasks)))]
         self.task = task
         start = self.sim.settings.fault_start_s
-        self.sim.reset(Fault(task.bus, task.duration_s, start) if task.duration_s > 0 else None)
+        self.sim.reset(self.fault_of(task))
         self._clearing_s = start + task.duration_s
         self._fault_start_s = start
         # envelope levels of every sample and of every control step's end, for this task

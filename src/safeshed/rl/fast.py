@@ -52,8 +52,7 @@ def run_episode(m, fault_on, fault_off, obs_bus, theta, rows, cols, mean, std, n
         env_floats[11], env_floats[12], env_floats[13]
     n_obs = obs_bus.shape[0]
     n_ctrl = m.ctrl_bus.shape[0]
-    width = n_obs + n_ctrl
-    hist = history  # [history, width], filled by the caller with the first sample
+    hist = history  # [history, n_obs + n_ctrl], filled by the caller with the first sample
     obs = hist.ravel().copy()
     count = 1
     for i in range(obs.shape[0]):

@@ -15,7 +15,7 @@ from safeshed.sim import acmotor as am
 from safeshed.sim import engine as en
 from safeshed.sim import exciters as ex
 from safeshed.sim import machines as mc
-from safeshed.sim.assemble import Layout, assemble
+from safeshed.sim.assemble import assemble
 from safeshed.sim.settings import SimulationSettings
 
 # Everything a run changes; reset restores it, so a run never depends on the runs before it.
