@@ -10,7 +10,7 @@ import pytest
 
 from safeshed.errors import InputError
 from safeshed.rl.ars import ARSArgs, Rollout, load_checkpoint, train
-from safeshed.rl.lqr import double_integrator
+from safeshed.rl.lqr import LQRProblem, double_integrator
 
 LQR_ARGS = ARSArgs(seed=3, iterations=60, directions=8, top_directions=4, step_size=0.05,
                    noise=0.1, decay=1.0, hidden=(), normalize_observations=False,
@@ -119,6 +119,36 @@ def test_dual_gradient_lambda_steps_against_the_mean_safety():
 def test_standard_ars_has_no_lambda():
     state = train(replace(SAFE, safe=False), _ConstantSafety(-1.0))
     assert all(r["lambda"] == 0.0 for r in state.log)
+
+
+class _RepeatedStart(LQRProblem):
+    """An LQR problem that tells ARS which of its tasks share a start state."""
+
+    def episode_key(self, task):
+        return self.initial_states[task]
+
+
+def _repeated_start(problem_class):
+    base = double_integrator()
+    return problem_class(base.a, base.b, base.q, base.r,
+                         base.initial_states + base.initial_states[:1], base.horizon)
+
+
+def test_tasks_of_one_episode_key_run_once_and_count_for_each(monkeypatch):
+    calls = []
+    rollout = LQRProblem.rollout
+    monkeypatch.setattr(LQRProblem, "rollout",
+                        lambda self, policy, task: calls.append(task) or rollout(self, policy, task))
+    args = replace(LQR_ARGS, iterations=3)
+    plain = train(args, _repeated_start(LQRProblem))
+    n_plain, n_tasks = len(calls), len(_repeated_start(LQRProblem).tasks())
+    keyed = train(args, _repeated_start(_RepeatedStart))
+    np.testing.assert_array_equal(plain.theta, keyed.theta)
+    np.testing.assert_array_equal(plain.normaliser.total, keyed.normaliser.total)
+    assert plain.normaliser.count == keyed.normaliser.count
+    rollouts_per_task = args.iterations * 2 * args.directions
+    assert n_plain == rollouts_per_task * n_tasks
+    assert len(calls) - n_plain == rollouts_per_task * (n_tasks - 1)
 
 
 @pytest.mark.parametrize(("changes", "field"), [

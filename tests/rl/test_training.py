@@ -116,3 +116,20 @@ def test_compiled_episode_gives_the_gymnasium_path_returns(tiny_config, scale):
         assert fast.safety == pytest.approx(reference.safety, abs=1e-9), task
         assert (fast.violated, fast.obs_count) == (reference.violated, reference.obs_count)
         np.testing.assert_allclose(fast.obs_sum, reference.obs_sum, rtol=0, atol=1e-9)
+
+
+def test_fault_free_tasks_of_every_bus_are_one_episode(tiny_config):
+    from safeshed.rl.policy import layer_shapes
+
+    tasks = [Task(4, 0.0), Task(15, 0.0), Task(4, 0.15), Task(15, 0.15)]
+    problem = LoadSheddingProblem.from_config(tiny_config, tasks)
+    keys = [problem.episode_key(t) for t in tasks]
+    assert keys[0] == keys[1] and len(set(keys)) == 3
+    shapes = layer_shapes(70, 3, ())
+    theta = 0.3 * np.random.default_rng(2).standard_normal(sum(a * b for a, b in shapes))
+    mean, std = np.full(70, 0.5), np.full(70, 0.3)
+    first, second = (problem.fast_rollout(theta, shapes, mean, std, True, t) for t in tasks[:2])
+    assert (first.reward, first.safety, first.violated, first.obs_count) == \
+        (second.reward, second.safety, second.violated, second.obs_count)
+    np.testing.assert_array_equal(first.obs_sum, second.obs_sum)
+    np.testing.assert_array_equal(first.obs_sumsq, second.obs_sumsq)

@@ -60,6 +60,47 @@ def test_reset_makes_runs_independent_and_identical(case, settings, sim):
     np.testing.assert_array_equal(first.motor_state, fresh.motor_state)
 
 
+def _continue(sim, n_controls=15):
+    """Samples and final states of n_controls more 0.1-s control steps, shedding at one."""
+    rows = []
+    for k in range(n_controls):
+        if k == 3:
+            sim.shed(np.array([0.2, 0.1, 0.0]))
+        rows.append(sim.advance(20, 4))
+    return np.vstack(rows), sim.model.x.copy(), sim.model.mo_state.copy(), sim.model.v.copy()
+
+
+def test_fault_free_segment_restored_is_the_simulated_one(case, settings):
+    fault = Fault(4, 0.15)
+    direct = Simulator(case, settings)
+    direct.reset(fault)
+    direct_rows = direct.advance(200, 4)
+    direct_rest = _continue(direct)
+    sim = Simulator(case, settings)
+    sim.reset(Fault(7, 0.28))
+    sim.advance_fault_free(200, 4)  # simulated here, under another fault
+    sim.reset(fault)
+    restored_rows = sim.advance_fault_free(200, 4)  # restored
+    assert sim.t_s == 1.0
+    np.testing.assert_array_equal(restored_rows, direct_rows)
+    for got, want in zip(_continue(sim), direct_rest):
+        np.testing.assert_array_equal(got, want)
+
+
+def test_fault_free_segment_is_refused_where_it_is_not(case, settings):
+    sim = Simulator(case, settings)
+    sim.reset(Fault(4, 0.15))
+    with pytest.raises(ValueError, match="reach the fault at step 200"):
+        sim.advance_fault_free(220, 4)
+    sim.shed(np.array([0.1, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="nothing shed"):
+        sim.advance_fault_free(100, 4)
+    sim.reset(None)
+    sim.advance(20, 4)
+    with pytest.raises(ValueError, match="reset simulator"):
+        sim.advance_fault_free(100, 4)
+
+
 def _max_difference(case, settings, fault, horizon_s, motors):
     coarse = Simulator(case, settings.with_(motors=motors)).simulate(fault, horizon_s)
     fine = Simulator(case, settings.with_(step_s=0.001, motors=motors)).simulate(fault, horizon_s)

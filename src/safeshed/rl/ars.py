@@ -103,7 +103,9 @@ class Problem(Protocol):
     def rollout(self, policy: Callable[[np.ndarray], np.ndarray], task: Any) -> Rollout: ...
 
     # Optionally also fast_rollout(theta, shapes, mean, std, normalize, task) -> Rollout:
-    # the same rollout of the policy act(theta, shapes, ...), which ARS then uses.
+    # the same rollout of the policy act(theta, shapes, ...), which ARS then uses;
+    # and episode_key(task) -> hashable: tasks with equal keys have the same episode for any
+    # policy, so ARS runs it once and counts it for each of them.
 
 
 @dataclass
@@ -153,15 +155,23 @@ def _evaluate(problem: Problem, shapes, theta: np.ndarray, mean: np.ndarray, std
               normalize: bool, tasks: list) -> list[Rollout]:
     from safeshed.rl.policy import act
 
-    fast = getattr(problem, "fast_rollout", None)
-    if fast is not None:  # a compiled episode of the same policy (see safeshed.rl.fast)
-        return [fast(theta, shapes, mean, std, normalize, task) for task in tasks]
-
     def policy(obs: np.ndarray) -> np.ndarray:
         x = (obs - mean) / std if normalize else obs
         return act(theta, shapes, x, problem.squash)
 
-    return [problem.rollout(policy, task) for task in tasks]
+    fast = getattr(problem, "fast_rollout", None)
+    episode_key = getattr(problem, "episode_key", None)
+    done: dict[Any, Rollout] = {}
+    rollouts = []
+    for k, task in enumerate(tasks):
+        key = k if episode_key is None else episode_key(task)
+        if key not in done:
+            if fast is not None:  # a compiled episode of the same policy (safeshed.rl.fast)
+                done[key] = fast(theta, shapes, mean, std, normalize, task)
+            else:
+                done[key] = problem.rollout(policy, task)
+        rollouts.append(done[key])
+    return rollouts
 
 
 def initial_state(args: ARSArgs, problem: Problem) -> State:
@@ -187,7 +197,10 @@ def train(args: ARSArgs, problem: Problem, *, n_jobs: int = 1, checkpoint: Path 
 
         iterations = tqdm(iterations, initial=state.iteration, total=args.iterations,
                           desc="safe ARS" if args.safe else "ARS")
-    with Parallel(n_jobs=n_jobs) as parallel:
+    # One candidate per dispatch: a candidate's rollouts take some 50 ms, far above the cost
+    # of a dispatch, and joblib's automatic batches of several candidates left a worker idle
+    # at the end of each iteration (6 % slower in a measurement on 2 workers).
+    with Parallel(n_jobs=n_jobs, batch_size=1) as parallel:
         for t in iterations:
             started = time.perf_counter()
             mean, std = state.normaliser.mean_std()

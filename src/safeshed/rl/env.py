@@ -153,6 +153,15 @@ class LoadSheddingEnv(gymnasium.Env):
         self._history[:] = first
         return self._history.ravel().copy(), {"task": task, "t_s": 0.0}
 
+    def fault_free_controls(self) -> int:
+        """How many control steps from the start of the present episode neither an action nor
+        the fault touches: actions before the fault start are not applied (``step``)."""
+        control_s = self.params.control_step_s
+        forced = sum(1 for k in range(self._n_controls)
+                     if k * control_s < self._fault_start_s - 1e-9)
+        fault_on = self.sim._fault_steps[0]
+        return forced if fault_on < 0 else min(forced, fault_on // self._steps_per_control)
+
     def step(self, action):
         params, rs = self.params, self.reward_spec
         action = np.clip(np.asarray(action, dtype=float), -params.max_shed_per_step, 0.0)

@@ -33,10 +33,11 @@ def _policy(theta, rows, cols, x, squash):
 
 
 @njit(cache=True)
-def run_episode(m, fault_on, fault_off, obs_bus, theta, rows, cols, mean, std, normalize,
-                squash, history, sample_level, step_level, env_ints, env_floats, obs_sum,
-                obs_sumsq):
-    """One episode from the simulator's reset state. env_ints: (n_controls, steps per
+def run_episode(m, fault_on, fault_off, obs_bus, n_fault_free, fault_free_samples, theta, rows,
+                cols, mean, std, normalize, squash, history, sample_level, step_level, env_ints,
+                env_floats, obs_sum, obs_sumsq):
+    """One episode, with the simulator already past its first ``n_fault_free`` control steps
+    (``Simulator.advance_fault_free``, whose samples are ``fault_free_samples``). env_ints: (n_controls, steps per
     control, steps per sample, samples per control); env_floats: (control_step_s, max_shed,
     fault_start_s, clearing_s, c1, c2, c3, pre_fault_penalty, unstable_reward,
     unstable_after_clearing_s, unstable_v_pu, action_tolerance, max_v_pu, base_mva).
@@ -93,9 +94,14 @@ def run_episode(m, fault_on, fault_off, obs_bus, theta, rows, cols, mean, std, n
                 shed_any = True
         if shed_any:
             en.shed(m, fractions, shed_mw)
-        samples[:, :] = np.nan
-        en.advance(m, per_control, fault_on, fault_off, per_sample, obs_bus, samples,
-                   no_rows_v, no_rows_x, no_rows_m)
+        if step < n_fault_free:  # simulated before, and nothing is shed before the fault
+            for s in range(n_samples):
+                for j in range(n_obs):
+                    samples[s, j] = fault_free_samples[step * n_samples + s, j]
+        else:
+            samples[:, :] = np.nan
+            en.advance(m, per_control, fault_on, fault_off, per_sample, obs_bus, samples,
+                       no_rows_v, no_rows_x, no_rows_m)
         t_end = (step + 1) * control_s
         # history: drop the oldest n_samples rows, append the new samples
         h = hist.shape[0]

@@ -56,6 +56,17 @@ class LoadSheddingProblem:
             _ENVS[key] = env_from_config(config, make_case(config), list(self.task_list))
         return _ENVS[key]
 
+    def episode_key(self, task: Task) -> tuple[float, float | None]:
+        """Equal for tasks whose episodes are the same for every policy: the fault-free tasks
+        of every bus (the paper's training set has three), whose episode never sees the bus.
+
+        Without a fault nothing in the episode depends on the bus: the simulator gets no
+        fault (``fault_of``), and the envelope is timed from the fault start, the same for
+        all tasks. A test holds their rollouts bitwise equal.
+        """
+        fault = self.env().fault_of(task)
+        return (task.duration_s, None if fault is None else fault.bus)
+
     def fast_rollout(self, theta: np.ndarray, shapes: list[tuple[int, int]], mean: np.ndarray,
                      std: np.ndarray, normalize: bool, task: Task) -> Rollout:
         """``rollout`` of the policy (theta, shapes) through the compiled episode."""
@@ -74,8 +85,11 @@ class LoadSheddingProblem:
         obs_sum = np.zeros(obs.size)
         obs_sumsq = np.zeros(obs.size)
         sim = env.sim
+        n_fault_free = env.fault_free_controls()
+        fault_free = sim.advance_fault_free(n_fault_free * env._steps_per_control,
+                                            env._steps_per_sample)
         reward, safety, violated, count = run_episode(
-            sim.model, *sim._fault_steps, sim._obs_bus, theta,
+            sim.model, *sim._fault_steps, sim._obs_bus, n_fault_free, fault_free, theta,
             np.array([r for r, _ in shapes], dtype=np.int64),
             np.array([c for _, c in shapes], dtype=np.int64), mean, std, normalize,
             self.squash, history, env._sample_level, env._step_level, ints, floats, obs_sum,

@@ -78,6 +78,7 @@ class Simulator:
         self._initial = {name: getattr(self.model, name).copy() for name in _MUTABLE}
         self._ref = en.model_ref(self.model)
         self._fault_steps = (-1, -1)
+        self._fault_free: dict[tuple[int, int], tuple[dict[str, np.ndarray], np.ndarray]] = {}
         self._obs_bus = case.network.observed_buses.astype(np.int64)
 
     @property
@@ -122,6 +123,31 @@ class Simulator:
         en.advance_ref(self._ref, n_steps, *self._fault_steps, sample_every, self._obs_bus, obs,
                        *_NO_ROWS)
         return obs
+
+    def advance_fault_free(self, n_steps: int, sample_every: int) -> np.ndarray:
+        """``advance(n_steps, sample_every)`` right after ``reset``, for steps that end before
+        the fault starts and with nothing shed.
+
+        That segment is the same whatever the fault, so it is simulated once and afterwards
+        restored: every array a run changes except the fault's own, which gives the same
+        numbers, bit for bit, as simulating it again (a test holds the two equal).
+        """
+        m = self.model
+        fault_on = self._fault_steps[0]
+        if m.status[en.ST_STEP] != 0 or not np.array_equal(m.ctrl_fon, self._initial["ctrl_fon"]):
+            raise ValueError("advance_fault_free needs a reset simulator with nothing shed")
+        if 0 <= fault_on < n_steps:
+            raise ValueError(f"advance_fault_free: {n_steps} steps reach the fault at step "
+                             f"{fault_on}")
+        key = (n_steps, sample_every)
+        if key not in self._fault_free:
+            obs = self.advance(n_steps, sample_every)
+            state = {name: getattr(m, name).copy() for name in _MUTABLE if name != "fault"}
+            self._fault_free[key] = state, obs
+        state, obs = self._fault_free[key]
+        for name, value in state.items():
+            getattr(m, name)[...] = value
+        return obs.copy()
 
     def control_step(self, fractions: np.ndarray, n_steps: int, sample_every: int
                      ) -> tuple[np.ndarray, np.ndarray, str]:
