@@ -4,6 +4,11 @@ default training (500 iterations x 288 rollouts) projected from them.
 Run: python benchmarks/bench_training.py [--iterations 2]
 Each measurement runs whole ARS iterations of the default configuration (16 directions,
 9 training tasks, MLP [32, 32]) after one warm-up iteration (worker start-up, compilation).
+A rollout is one (candidate, task) pair, what ARS averages; tasks of one episode key (the
+three fault-free tasks) are simulated once, so fewer episodes are simulated than rollouts
+counted, and both rates are printed. The first iterations' episodes are not those of a
+whole training (returns, early ends), so the projection is a rough one: the training jobs'
+own logs give the real figure.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ def main() -> None:
     problem = LoadSheddingProblem.from_config(config, tasks)
     args = ars_args(config, "sars", 0)
     per_iteration = 2 * args.directions * len(tasks)
+    episodes_per_iteration = 2 * args.directions * len({problem.episode_key(t) for t in tasks})
     speeds = {}
     for n_jobs in (1, 2):
         with joblib.parallel_config(backend="loky"):
@@ -39,7 +45,9 @@ def main() -> None:
                   n_jobs=n_jobs)
             elapsed = time.perf_counter() - start
         speeds[n_jobs] = options.iterations * per_iteration / elapsed
-        print(f"{n_jobs} worker(s): {speeds[n_jobs]:.1f} rollouts/s")
+        print(f"{n_jobs} worker(s): {speeds[n_jobs]:.1f} rollouts/s "
+              f"({speeds[n_jobs] * episodes_per_iteration / per_iteration:.1f} episodes "
+              f"simulated per s)")
     print(f"2-worker speed-up: {speeds[2] / speeds[1]:.2f} (target >= 1.7)")
     total = args.iterations * per_iteration
     print(f"one default training ({args.iterations} iterations x {per_iteration} rollouts) on "

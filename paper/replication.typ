@@ -281,10 +281,10 @@ pytest
 
 The configuration is `config/config.yaml` (explained in `config/README.md`). This document
 comes from a run that trained #C.trained_methods.join(", ") with seed#(if C.seeds.len() > 1 [s])
-#C.seeds.map(str).join(", "). The committed run uses `config/committed.yaml` (fewer seeds than
-the defaults, since each training takes minutes to tens of minutes on two cores); a bare
-`snakemake --cores 2` trains every seed of `config/config.yaml`. The run's figures are committed in `figures/`, with `figures/MANIFEST.json` recording the commit,
-the whole configuration, the package versions and the jobs' times.
+#C.seeds.map(str).join(", "); a bare `snakemake --cores 2` trains every method and seed of
+`config/config.yaml`. The run's figures are committed in `figures/`, with
+`figures/MANIFEST.json` recording the commit, the whole configuration, the package versions
+and the jobs' times.
 
 #pagebreak()
 = Appendix: every setting of this run
