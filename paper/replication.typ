@@ -231,11 +231,16 @@ Which training tasks can be made safe at all? The most shedding allowed, on each
     [#if r.lost_synchronism_s == "" [never] else [#r.lost_synchronism_s]])).flatten(),
 )
 
-#for r in S.training.filter(r => r.final_lambda >= C.ars.lambda_max) [
-  For #r.method (seed #r.seed), $lambda$ ended at its upper bound #C.ars.lambda_max, with
-  #pct(r.final_violation_fraction) of the last iteration's rollouts violating safety: while
-  some training task cannot be made safe, every iteration has a violation, the heuristic
-  rule doubles $lambda$ each time, and the safety term outweighs the rest of the reward.
+#let pinned = S.training.filter(r => r.final_lambda >= C.ars.lambda_max)
+#let pinned_fractions = pinned.map(r => r.final_violation_fraction)
+#if pinned.len() > 0 [
+  In #pinned.len() of the #S.training.len() trainings
+  (#pinned.map(r => r.method + " seed " + str(r.seed)).join(", ")), $lambda$ ended at its
+  upper bound #C.ars.lambda_max, with #pct(calc.min(..pinned_fractions)) to
+  #pct(calc.max(..pinned_fractions)) of the last iteration's rollouts violating safety:
+  while some training task cannot be made safe, every iteration has a violation, the
+  heuristic rule doubles $lambda$ each time, and the safety term outweighs the rest of the
+  reward.
 ]
 
 = Differences from the original
