@@ -137,8 +137,12 @@ def _repeated_start(problem_class):
 def test_tasks_of_one_episode_key_run_once_and_count_for_each(monkeypatch):
     calls = []
     rollout = LQRProblem.rollout
-    monkeypatch.setattr(LQRProblem, "rollout",
-                        lambda self, policy, task: calls.append(task) or rollout(self, policy, task))
+
+    def counted(self, policy, task):
+        calls.append(task)
+        return rollout(self, policy, task)
+
+    monkeypatch.setattr(LQRProblem, "rollout", counted)
     args = replace(LQR_ARGS, iterations=3)
     plain = train(args, _repeated_start(LQRProblem))
     n_plain, n_tasks = len(calls), len(_repeated_start(LQRProblem).tasks())

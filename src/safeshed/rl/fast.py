@@ -37,10 +37,11 @@ def run_episode(m, fault_on, fault_off, obs_bus, n_fault_free, fault_free_sample
                 cols, mean, std, normalize, squash, history, sample_level, step_level, env_ints,
                 env_floats, obs_sum, obs_sumsq):
     """One episode, with the simulator already past its first ``n_fault_free`` control steps
-    (``Simulator.advance_fault_free``, whose samples are ``fault_free_samples``). env_ints: (n_controls, steps per
-    control, steps per sample, samples per control); env_floats: (control_step_s, max_shed,
-    fault_start_s, clearing_s, c1, c2, c3, pre_fault_penalty, unstable_reward,
-    unstable_after_clearing_s, unstable_v_pu, action_tolerance, max_v_pu, base_mva).
+    (``Simulator.advance_fault_free``, whose samples are ``fault_free_samples``). env_ints:
+    (n_controls, steps per control, steps per sample, samples per control); env_floats:
+    (control_step_s, max_shed, fault_start_s, clearing_s, c1, c2, c3, pre_fault_penalty,
+    unstable_reward, unstable_after_clearing_s, unstable_v_pu, action_tolerance, max_v_pu,
+    base_mva).
     Returns (reward, safety, violated, observations counted) and adds the observations to
     obs_sum and obs_sumsq."""
     n_controls, per_control, per_sample, n_samples = env_ints[0], env_ints[1], env_ints[2], \

@@ -56,7 +56,7 @@ class LoadSheddingProblem:
             _ENVS[key] = env_from_config(config, make_case(config), list(self.task_list))
         return _ENVS[key]
 
-    def episode_key(self, task: Task) -> tuple[float, float | None]:
+    def episode_key(self, task: Task) -> tuple[float, int | None]:
         """Equal for tasks whose episodes are the same for every policy: the fault-free tasks
         of every bus (the paper's training set has three), whose episode never sees the bus.
 
