@@ -156,19 +156,20 @@ class LoadSheddingEnv(gymnasium.Env):
     def fault_free_controls(self) -> int:
         """How many control steps from the start of the present episode neither an action nor
         the fault touches: actions before the fault start are not applied (``step``)."""
-        control_s = self.params.control_step_s
-        forced = sum(1 for k in range(self._n_controls)
-                     if k * control_s < self._fault_start_s - 1e-9)
+        forced = sum(1 for k in range(self._n_controls) if not self._actions_applied(k))
         fault_on = self.sim._fault_steps[0]
         return forced if fault_on < 0 else min(forced, fault_on // self._steps_per_control)
+
+    def _actions_applied(self, control: int) -> bool:
+        """Whether the actions of control step ``control`` are applied: from the fault on."""
+        return control * self.params.control_step_s >= self._fault_start_s - 1e-9
 
     def step(self, action):
         params, rs = self.params, self.reward_spec
         action = np.clip(np.asarray(action, dtype=float), -params.max_shed_per_step, 0.0)
-        t_start = self._control * params.control_step_s
         requested = np.abs(action) > rs.action_tolerance
         penalty = 0.0
-        if t_start < self._fault_start_s - 1e-9:
+        if not self._actions_applied(self._control):
             penalty = rs.pre_fault_penalty * int(requested.sum())
             fractions = np.zeros(self._n_ctrl)
             n_invalid = 0

@@ -16,6 +16,7 @@ import numpy as np
 
 from safeshed.rl.ars import Rollout, rollout_stats
 from safeshed.rl.env import EnvironmentSettings, LoadSheddingEnv, Task, env_from_config
+from safeshed.sim.simulator import Fault
 
 _ENVS: dict[tuple[str, int], LoadSheddingEnv] = {}
 
@@ -56,16 +57,16 @@ class LoadSheddingProblem:
             _ENVS[key] = env_from_config(config, make_case(config), list(self.task_list))
         return _ENVS[key]
 
-    def episode_key(self, task: Task) -> tuple[float, int | None]:
-        """Equal for tasks whose episodes are the same for every policy: the fault-free tasks
-        of every bus (the paper's training set has three), whose episode never sees the bus.
+    def episode_key(self, task: Task) -> Fault | None:
+        """Equal for tasks whose episodes are the same for every policy: the simulator's fault
+        of the task, None for the fault-free tasks of every bus (the paper's training set
+        has three), whose episode never sees the bus.
 
         Without a fault nothing in the episode depends on the bus: the simulator gets no
-        fault (``fault_of``), and the envelope is timed from the fault start, the same for
-        all tasks. A test holds their rollouts bitwise equal.
+        fault, and the envelope is timed from the fault start, the same for all tasks. A
+        test holds their rollouts bitwise equal.
         """
-        fault = self.env().fault_of(task)
-        return (task.duration_s, None if fault is None else fault.bus)
+        return self.env().fault_of(task)
 
     def fast_rollout(self, theta: np.ndarray, shapes: list[tuple[int, int]], mean: np.ndarray,
                      std: np.ndarray, normalize: bool, task: Task) -> Rollout:

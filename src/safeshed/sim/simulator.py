@@ -140,13 +140,14 @@ class Simulator:
             raise ValueError(f"advance_fault_free: {n_steps} steps reach the fault at step "
                              f"{fault_on}")
         key = (n_steps, sample_every)
-        if key not in self._fault_free:
+        if key in self._fault_free:
+            state, obs = self._fault_free[key]
+            for name, value in state.items():
+                getattr(m, name)[...] = value
+        else:
             obs = self.advance(n_steps, sample_every)
             state = {name: getattr(m, name).copy() for name in _MUTABLE if name != "fault"}
             self._fault_free[key] = state, obs
-        state, obs = self._fault_free[key]
-        for name, value in state.items():
-            getattr(m, name)[...] = value
         return obs.copy()
 
     def control_step(self, fractions: np.ndarray, n_steps: int, sample_every: int
