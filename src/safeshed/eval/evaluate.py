@@ -2,8 +2,8 @@
 
 A controller is a trained method's policy file, or one of the baselines: ``no_control``,
 ``uvls`` (safeshed.eval.uvls) and ``max_shed`` (the most shedding the action space allows,
-from the fault on: safeshed.eval.episodes.max_shed_controller). Every run of a set uses one environment (one simulator built
-once); the generalisation grid is cut into one contiguous chunk per worker, and the chunks'
+from the fault on: safeshed.eval.episodes.max_shed_controller). Every run of a set uses one
+environment (one simulator built once); the generalisation grid is cut into one contiguous chunk per worker, and the chunks'
 rows are joined in task order, so the table does not depend on the number of workers.
 """
 
@@ -92,8 +92,7 @@ def evaluate_to_files(config: dict, case_path: Path, controller: str, policy: Pa
 def _grid_chunk(config: dict, case_path: Path, controller: str, policy: Path | None,
                 tasks: list[Task], source: str) -> pd.DataFrame:
     env = env_from_config(config, load_case(case_path), tasks, source)
-    return metrics_table(env, run_controller(config, env, controller, policy, tasks,
-                                                     source))
+    return metrics_table(env, run_controller(config, env, controller, policy, tasks, source))
 
 
 def generalisation_to_file(config: dict, case_path: Path, controller: str, policy: Path | None,
