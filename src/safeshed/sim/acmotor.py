@@ -45,7 +45,7 @@ from numba import njit
 # safeshed.sim.engine): they take arrays from their caller and do not allocate.
 
 from safeshed.errors import InputError
-from safeshed.sim.blocks import clip, lag
+from safeshed.sim.blocks import clip, lag, magnitude
 
 # ---- columns of the packed CON array (pack_acmotor_params) -------------------------------
 P_TSTALL = 0
@@ -248,6 +248,12 @@ def _pow_slope(x, n):
     infinite, and 0 keeps a Newton block finite at that single point.
     """
     if x > 0.0:
+        # The WECC default exponents of region I are 1 and 2, where pow costs more than the
+        # whole rest of the curve.
+        if n == 1.0:
+            return x, 1.0
+        if n == 2.0:
+            return x * x, 2.0 * x
         xn = x ** n
         return xn, n * xn / x
     return 0.0, 1.0 if n == 1.0 else 0.0
@@ -332,7 +338,7 @@ def acmotor_current(v, cst, state, freq_dev_pu):
     ``freq_dev_pu`` is f_m - 1: pass ``state[S_FM] - 1`` or the integrator's stage value of
     f_m, so continuous stage states need not be written into ``state``.
     """
-    y, _ = _record_admittance(abs(v), cst, state, freq_dev_pu)
+    y, _ = _record_admittance(magnitude(v), cst, state, freq_dev_pu)
     return y * v
 
 
@@ -344,7 +350,7 @@ def acmotor_current_and_jacobian(v, cst, state, freq_dev_pu):
     Returns (I, dRe I/dVr, dRe I/dVi, dIm I/dVr, dIm I/dVi), with everything frozen as in
     ``acmotor_current``.
     """
-    v_mag = abs(v)
+    v_mag = magnitude(v)
     y, dy = _record_admittance(v_mag, cst, state, freq_dev_pu)
     d_vr = y
     d_vi = 1j * y
@@ -365,15 +371,15 @@ def acmotor_current_jacobian(v, cst, state, freq_dev_pu):
 @njit(cache=True)
 def acmotor_power(v, cst, state, freq_dev_pu):
     """Complex power S = P + jQ (system pu, consumed) of the record, motor plus F_on Y_comp."""
-    y, _ = _record_admittance(abs(v), cst, state, freq_dev_pu)
-    return y.conjugate() * abs(v) ** 2
+    y, _ = _record_admittance(magnitude(v), cst, state, freq_dev_pu)
+    return y.conjugate() * magnitude(v) ** 2
 
 
 @njit(cache=True)
 def acmotor_motor_power(v, cst, state, freq_dev_pu):
     """Complex power (system pu, consumed) of the motor aggregate alone, without Y_comp."""
-    g, b, _, _ = _motor_admittance(abs(v), cst, state, freq_dev_pu)
-    return (g + 1j * b) * abs(v) ** 2
+    g, b, _, _ = _motor_admittance(magnitude(v), cst, state, freq_dev_pu)
+    return (g + 1j * b) * magnitude(v) ** 2
 
 
 # ---- continuous states -------------------------------------------------------------------

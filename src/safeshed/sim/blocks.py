@@ -64,6 +64,16 @@ def scaled_quadratic(x, a, b):
 
 
 @njit(cache=True, _nrt=False)
+def magnitude(z):
+    """|z| of a complex number as sqrt(re^2 + im^2).
+
+    abs() and math.hypot guard against overflow and were a tenth of the stepping time; the
+    voltages and fluxes here are of order 1 pu, far from overflow.
+    """
+    return math.sqrt(z.real * z.real + z.imag * z.imag)
+
+
+@njit(cache=True, _nrt=False)
 def clip(value, lower, upper):
     return min(max(value, lower), upper)
 

@@ -34,6 +34,7 @@ from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
 from safeshed.sim import governors as gv
 from safeshed.sim import machines as mc
+from safeshed.sim.blocks import magnitude
 
 # Status codes (Model.status[ST_CODE]).
 OK = 0
@@ -160,7 +161,7 @@ def _zs_current(v, s0, v0, frac, vbreak):
     impedance below ``vbreak`` (as PSS/E's PQBRAK does) so a deep fault does not ask them
     for infinite current.
     """
-    vm = abs(v)
+    vm = magnitude(v)
     g = 1.0 if vm >= vbreak else (vm / vbreak) ** 2
     dg = 0.0 if vm >= vbreak else 2.0 * vm / vbreak**2
     p = s0.real * (frac[ZS_P_I] * vm / v0 + frac[ZS_P_P] * g)
@@ -217,7 +218,7 @@ def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
         g = nl_v[s] - v_lin[s] - zsum
         nl_rhs[2 * s] = -g.real
         nl_rhs[2 * s + 1] = -g.imag
-        worst = max(worst, abs(g))
+        worst = max(worst, magnitude(g))
     return worst
 
 
@@ -387,7 +388,7 @@ def derivatives(m):
     if n_ex:
         vt = m.vt_buf[:n_ex]
         for e in range(n_ex):
-            vt[e] = abs(m.v_gr[m.ex_gen[e]])
+            vt[e] = magnitude(m.v_gr[m.ex_gen[e]])
         ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref, m.dxs[OFF_EX])
     mo_x = m.xs[OFF_MO]
     mo_dx = m.dxs[OFF_MO]
@@ -396,7 +397,7 @@ def derivatives(m):
         for k in range(am.N_CONT):
             m.mo_state[r, k] = mo_x[r, k]
         slot = m.mo_slot[r]
-        am.acmotor_derivatives(abs(m.v[m.nl_bus[slot]]), m.mo_cst[r], m.mo_state[r],
+        am.acmotor_derivatives(magnitude(m.v[m.nl_bus[slot]]), m.mo_cst[r], m.mo_state[r],
                                m.f_bus[slot], mo_dx[r])
 
 
@@ -489,7 +490,7 @@ def step(m):
         for k in range(am.N_CONT):
             m.mo_state[r, k] = mo_x[r, k]
         slot = m.mo_slot[r]
-        if am.acmotor_post_step(abs(m.v[m.nl_bus[slot]]), h, m.mo_cst[r], m.mo_state[r],
+        if am.acmotor_post_step(magnitude(m.v[m.nl_bus[slot]]), h, m.mo_cst[r], m.mo_state[r],
                                 m.f_bus[slot]):
             changed = True
         for k in range(am.N_CONT):
@@ -580,7 +581,7 @@ def advance(m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, ob
             all_voltages(m)
         if sample:
             for j in range(obs_bus.shape[0]):
-                obs_out[n_obs_rows, j] = abs(m.v[obs_bus[j]])
+                obs_out[n_obs_rows, j] = magnitude(m.v[obs_bus[j]])
             n_obs_rows += 1
         if v_out.shape[0] > 0:
             v_out[k, :] = m.v

@@ -33,6 +33,7 @@ from safeshed.sim.blocks import (
     RULE_POSITIVE,
     bad_value,
     fit_unit_saturation,
+    magnitude,
     read_records,
     scaled_quadratic,
 )
@@ -192,7 +193,7 @@ def _genrou_algebra(x, p, i, rot, v):
     i_dq = 1j * i_net * rot.conjugate()
     i_d = i_dq.real
     i_q = i_dq.imag
-    sat = scaled_quadratic(math.hypot(psi_d, psi_q), p[i, GENROU_SAT_A_PU], p[i, GENROU_SAT_B])
+    sat = scaled_quadratic(magnitude(complex(psi_d, psi_q)), p[i, GENROU_SAT_A_PU], p[i, GENROU_SAT_B])
     te = psi_d * i_q - psi_q * i_d
     xd = p[i, GENROU_XD_PU]
     xq = p[i, GENROU_XQ_PU]
