@@ -15,19 +15,41 @@ from safeshed.sim import engine as en
 
 
 @njit(cache=True)
-def _policy(theta, rows, cols, x, squash):
-    """The policy of safeshed.rl.policy.act: tanh hidden layers, tanh output if squash."""
+def transposed_layers(theta, rows, cols):
+    """theta with each layer's (rows, cols) weight block stored transposed, for ``_policy``."""
+    out = np.empty_like(theta)
+    start = 0
+    for k in range(rows.shape[0]):
+        for i in range(rows[k]):
+            for j in range(cols[k]):
+                out[start + j * rows[k] + i] = theta[start + i * cols[k] + j]
+        start += rows[k] * cols[k]
+    return out
+
+
+@njit(cache=True)
+def _policy(theta_t, rows, cols, x, squash):
+    """The policy of safeshed.rl.policy.act: tanh hidden layers, tanh output if squash.
+
+    ``theta_t`` from ``transposed_layers``. Each output's sum runs over the inputs in order,
+    as a dot product would; the outputs' sums advance side by side (inputs outermost), so
+    they are not one chain of dependent additions but vectorise.
+    """
     y = x
     start = 0
     n_layers = rows.shape[0]
     for k in range(n_layers):
-        out = np.empty(rows[k])
-        for i in range(rows[k]):
-            acc = 0.0
-            for j in range(cols[k]):
-                acc += theta[start + i * cols[k] + j] * y[j]
-            out[i] = math.tanh(acc) if (k < n_layers - 1 or squash) else acc
-        start += rows[k] * cols[k]
+        n_out = rows[k]
+        out = np.zeros(n_out)
+        for j in range(cols[k]):
+            yj = y[j]
+            base = start + j * n_out
+            for i in range(n_out):
+                out[i] += theta_t[base + i] * yj
+        if k < n_layers - 1 or squash:
+            for i in range(n_out):
+                out[i] = math.tanh(out[i])
+        start += n_out * cols[k]
         y = out
     return y
 
@@ -63,6 +85,7 @@ def run_episode(m, fault_on, fault_off, obs_bus, n_fault_free, fault_free_sample
     samples = np.empty((n_samples, n_obs))
     fractions = np.zeros(n_ctrl)
     shed_mw = np.zeros(n_ctrl)
+    theta_t = transposed_layers(theta, rows, cols)
     no_rows_v = np.zeros((0, 0), dtype=np.complex128)
     no_rows_x = np.zeros((0, 0))
     no_rows_m = np.zeros((0, 0, 0))
@@ -71,7 +94,7 @@ def run_episode(m, fault_on, fault_off, obs_bus, n_fault_free, fault_free_sample
     violated = False
     for step in range(n_controls):
         x = (obs - mean) / std if normalize else obs
-        y = _policy(theta, rows, cols, x, squash)
+        y = _policy(theta_t, rows, cols, x, squash)
         t_start = step * control_s
         n_req = 0
         n_invalid = 0

@@ -307,20 +307,34 @@ def solve_network(m):
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def _bus_voltage(m, i):
+    """Voltage of bus i from the injections of the last network solution."""
+    z = m.z
+    acc = 0.0j
+    for g in range(m.gr_bus.shape[0]):
+        acc += z[i, m.gr_bus[g]] * m.i_gr[g]
+    for g in range(m.gc_bus.shape[0]):
+        acc += z[i, m.gc_bus[g]] * m.i_gc[g]
+    for t in range(m.nl_bus.shape[0]):
+        acc += z[i, m.nl_bus[t]] * m.nl_j[t]
+    return acc
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def all_voltages(m):
     """Every bus voltage from the injections of the last network solution, into m.v."""
-    z = m.z
-    v = m.v
-    nl_bus = m.nl_bus
-    for i in range(v.shape[0]):
-        acc = 0.0j
-        for g in range(m.gr_bus.shape[0]):
-            acc += z[i, m.gr_bus[g]] * m.i_gr[g]
-        for g in range(m.gc_bus.shape[0]):
-            acc += z[i, m.gc_bus[g]] * m.i_gc[g]
-        for t in range(nl_bus.shape[0]):
-            acc += z[i, nl_bus[t]] * m.nl_j[t]
-        v[i] = acc
+    for i in range(m.v.shape[0]):
+        m.v[i] = _bus_voltage(m, i)
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
+def port_and_observed_voltages(m, obs_bus):
+    """``all_voltages`` for the buses a run without recording reads: the ports (whose values
+    it writes over those of solve_network, which sum in another order) and ``obs_bus``."""
+    for q in range(m.ports.shape[0]):
+        m.v[m.ports[q]] = _bus_voltage(m, m.ports[q])
+    for j in range(obs_bus.shape[0]):
+        m.v[obs_bus[j]] = _bus_voltage(m, obs_bus[j])
 
 
 # ---- differential equations ---------------------------------------------------------------
@@ -577,8 +591,10 @@ def advance(m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, ob
             break  # the step itself failed: nothing new to record
         s = m.status[ST_STEP]
         sample = s % sample_every == 0 and n_obs_rows < obs_out.shape[0]
-        if sample or v_out.shape[0] > 0:
+        if v_out.shape[0] > 0:
             all_voltages(m)
+        elif sample:
+            port_and_observed_voltages(m, obs_bus)
         if sample:
             for j in range(obs_bus.shape[0]):
                 obs_out[n_obs_rows, j] = magnitude(m.v[obs_bus[j]])

@@ -1,0 +1,55 @@
+"""Numba's on-disk cache of compiled code, in a directory named by a hash of the package source.
+
+Numba revalidates a cached function against its own file's time stamp and size only, but the
+compiled code embeds the functions it calls from other files: after an edit of
+``sim/engine.py``, the cached ``rl.fast.run_episode`` went on running the old simulator
+(measured: 24 % slower, the speed of the code before the edit). Keyed by a hash of every
+module of the package, the cache is rebuilt after any change to the code, and a cache is
+only ever used with the source that made it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+import numba
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+_PREFIX = "safeshed-"
+_KEEP_VERSIONS = 3
+
+
+def source_hash(package_dir: Path) -> str:
+    """SHA-256 over the relative path and content of every ``.py`` file under package_dir."""
+    digest = hashlib.sha256()
+    for path in sorted(package_dir.rglob("*.py")):
+        digest.update(path.relative_to(package_dir).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+def configure(package_dir: Path = PACKAGE_DIR) -> Path:
+    """Point Numba's cache at ``<root>/safeshed-<source hash>`` and return that directory.
+
+    The root is ``$NUMBA_CACHE_DIR`` when set, else ``__pycache__/numba`` inside the package.
+    There, only the caches of the few versions configured last are kept (a job still running
+    the code from before an edit keeps its own); a root set by the user may serve other
+    checkouts and is left alone. Must run before the first ``cache=True`` function is
+    defined: the package's ``__init__`` does.
+    """
+    user_root = os.environ.get("NUMBA_CACHE_DIR")
+    root = Path(user_root) if user_root else package_dir / "__pycache__" / "numba"
+    current = root / f"{_PREFIX}{source_hash(package_dir)}"
+    current.mkdir(parents=True, exist_ok=True)
+    os.utime(current)
+    if not user_root:
+        versions = sorted(root.glob(f"{_PREFIX}*"), key=lambda p: p.stat().st_mtime,
+                          reverse=True)
+        for stale in versions[_KEEP_VERSIONS:]:
+            if stale != current:
+                shutil.rmtree(stale, ignore_errors=True)
+    numba.config.CACHE_DIR = str(current)
+    return current
