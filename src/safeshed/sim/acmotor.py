@@ -371,15 +371,17 @@ def acmotor_current_jacobian(v, cst, state, freq_dev_pu):
 @njit(cache=True)
 def acmotor_power(v, cst, state, freq_dev_pu):
     """Complex power S = P + jQ (system pu, consumed) of the record, motor plus F_on Y_comp."""
-    y, _ = _record_admittance(magnitude(v), cst, state, freq_dev_pu)
-    return y.conjugate() * magnitude(v) ** 2
+    v_mag = magnitude(v)
+    y, _ = _record_admittance(v_mag, cst, state, freq_dev_pu)
+    return y.conjugate() * v_mag**2
 
 
 @njit(cache=True)
 def acmotor_motor_power(v, cst, state, freq_dev_pu):
     """Complex power (system pu, consumed) of the motor aggregate alone, without Y_comp."""
-    g, b, _, _ = _motor_admittance(magnitude(v), cst, state, freq_dev_pu)
-    return (g + 1j * b) * magnitude(v) ** 2
+    v_mag = magnitude(v)
+    g, b, _, _ = _motor_admittance(v_mag, cst, state, freq_dev_pu)
+    return (g + 1j * b) * v_mag**2
 
 
 # ---- continuous states -------------------------------------------------------------------
