@@ -572,8 +572,9 @@ def advance(m, n_steps, fault_on_step, fault_off_step, sample_every, obs_bus, ob
 
     Every ``sample_every`` steps (counted from reset), |V| of ``obs_bus`` goes to the next
     row of ``obs_out``. When ``v_out`` has rows, every step's bus voltages go there (and
-    states to ``x_out``, motor states to ``mo_out``). Returns the number of steps completed;
-    fewer than ``n_steps`` means the run stopped (see m.status).
+    states to ``x_out``, motor states to ``mo_out``). Without them, m.v is kept up to date at
+    the port and observed buses only. Returns the number of steps completed; fewer than
+    ``n_steps`` means the run stopped (see m.status).
     """
     n_obs_rows = 0
     first = m.status[ST_STEP]
