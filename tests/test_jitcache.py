@@ -109,3 +109,12 @@ def test_the_package_uses_its_keyed_cache():
     assert numba.config.CACHE_DIR == str(jitcache.configure())
     assert Path(numba.config.CACHE_DIR).name == \
         f"safeshed-{jitcache.source_hash(jitcache.PACKAGE_DIR)}"
+
+
+def test_a_read_only_package_caches_in_the_user_cache_folder(tmp_path, env):
+    _write_package(tmp_path, 1, keyed=True)
+    (tmp_path / "pkg" / "__pycache__").write_text("")  # a file: the folder cannot be made
+    env["XDG_CACHE_HOME"] = str(tmp_path / "xdg")
+    assert _run(tmp_path, env) == (1, 0)
+    assert _run(tmp_path, env) == (1, 1)
+    assert len(list((tmp_path / "xdg" / "safeshed" / "numba").glob("safeshed-*"))) == 1

@@ -34,18 +34,31 @@ def source_hash(package_dir: Path) -> str:
 def configure(package_dir: Path = PACKAGE_DIR) -> Path:
     """Point Numba's cache at ``<root>/safeshed-<source hash>`` and return that directory.
 
-    The root is ``$NUMBA_CACHE_DIR`` when set, else ``__pycache__/numba`` inside the package.
-    There, only the caches of the few versions configured last are kept (a job still running
-    the code from before an edit keeps its own); a root set by the user may serve other
-    checkouts and is left alone. Must run before the first ``cache=True`` function is
-    defined: the package's ``__init__`` does.
+    The root is ``$NUMBA_CACHE_DIR`` when set; else ``__pycache__/numba`` inside the package,
+    or ``$XDG_CACHE_HOME/safeshed/numba`` (default ``~/.cache``) when the package's folder
+    cannot be written (a read-only install). In the last two, only the caches of the few
+    versions configured last are kept (a job still running the code from before an edit
+    keeps its own); a root set by the user may serve other projects and is left alone. Must
+    run before the first ``cache=True`` function is defined: the package's ``__init__`` does.
     """
+    name = f"{_PREFIX}{source_hash(package_dir)}"
     user_root = os.environ.get("NUMBA_CACHE_DIR")
-    root = Path(user_root) if user_root else package_dir / "__pycache__" / "numba"
-    current = root / f"{_PREFIX}{source_hash(package_dir)}"
-    current.mkdir(parents=True, exist_ok=True)
-    os.utime(current)
-    if not user_root:
+    if user_root:
+        current = Path(user_root) / name
+        current.mkdir(parents=True, exist_ok=True)
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+        for root in (package_dir / "__pycache__" / "numba", Path(xdg) / "safeshed" / "numba"):
+            current = root / name
+            try:
+                current.mkdir(parents=True, exist_ok=True)
+                break
+            except OSError:
+                continue
+        else:
+            raise OSError(f"safeshed: no writable folder for Numba's cache (tried {current.parent} "
+                          "and the package's __pycache__); set NUMBA_CACHE_DIR")
+        os.utime(current)
         versions = sorted(root.glob(f"{_PREFIX}*"), key=lambda p: p.stat().st_mtime,
                           reverse=True)
         for stale in versions[_KEEP_VERSIONS:]:
