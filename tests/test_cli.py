@@ -49,3 +49,19 @@ def test_export_psse_writes_raw_and_dyr(tmp_path):
     assert dyr.read_text().count("'ACMTBLU1'") == 3
     result = run("export-psse", "--raw", str(raw), "--dyr", str(dyr), "--motors-as-static")
     assert result.returncode == 0 and "'ACMTBLU1'" not in dyr.read_text()
+
+
+def test_step_convergence_prints_one_row_per_step():
+    result = run("step-convergence", "--no-motors", "--horizon", "1.3", "--steps", "0.01",
+                 "0.005", "--reference", "0.0025")
+    assert result.returncode == 0, result.stderr
+    rows = [line.split() for line in result.stdout.splitlines()[2:]]
+    assert [(r[0], r[1]) for r in rows] == [("off", "10"), ("off", "5")]
+    assert float(rows[0][2]) > float(rows[1][2]) > 0.0
+
+
+def test_step_convergence_bad_step_is_a_clear_error():
+    result = run("step-convergence", "--no-motors", "--horizon", "1.1", "--steps", "0.003",
+                 "--reference", "0.002")
+    assert result.returncode == 2
+    assert "field 'steps_s', value 0.003: must be a whole multiple" in result.stderr

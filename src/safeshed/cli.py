@@ -79,6 +79,28 @@ def _cct(args: argparse.Namespace) -> None:
             print(f"{bus:>3}  {'on ' if motors else 'off'}     {text}")
 
 
+def _step_convergence(args: argparse.Namespace) -> None:
+    from safeshed.case.build import make_case
+    from safeshed.sim.convergence import step_convergence
+    from safeshed.sim.settings import parse_settings
+    from safeshed.sim.simulator import Fault
+
+    config = load_config(args.config)
+    source = " + ".join(map(str, args.config))
+    settings = parse_settings(config, source)
+    case = make_case(config, source)
+    fault = Fault(args.fault_bus, args.duration, settings.fault_start_s)
+    print(f"bus-{args.fault_bus} fault of {args.duration} s, {args.horizon} s, against "
+          f"{args.reference * 1e3:g} ms: largest |V| difference of any bus")
+    print("motors  step (ms)  max |dV| (pu)  at t (s)  bus")
+    for motors in (True, False) if args.both else (not args.no_motors,):
+        rows = step_convergence(case, settings.with_(motors=motors), fault, args.horizon,
+                                args.steps, args.reference)
+        for row in rows:
+            print(f"{'on ' if motors else 'off'}     {row['step_s'] * 1e3:9.3g}  "
+                  f"{row['max_dv_pu']:13.5f}  {row['t_s']:8.3f}  {row['bus']}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="safeshed",
@@ -125,6 +147,22 @@ def main(argv: list[str] | None = None) -> int:
     cct.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
     cct.add_argument("--both", action="store_true", help="with and without motors")
     cct.set_defaults(run=_cct)
+
+    conv = commands.add_parser("step-convergence",
+                               help="bus voltages at several steps against a finer run")
+    conv.add_argument("--config", type=Path, action="append", default=None)
+    conv.add_argument("--fault-bus", type=int, default=4)
+    conv.add_argument("--duration", type=float, default=0.15, help="fault duration, s")
+    conv.add_argument("--horizon", type=float, default=2.0,
+                      help="compared time, s (default 2.0: with the motors the bus-4 fault "
+                           "ends in a pole slip at about 2.3 s, after which runs at different "
+                           "steps cannot be compared point by point)")
+    conv.add_argument("--steps", type=float, nargs="+", default=[0.01, 0.005, 0.0025, 0.002, 0.001],
+                      help="steps compared, s")
+    conv.add_argument("--reference", type=float, default=0.0005, help="reference step, s")
+    conv.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
+    conv.add_argument("--both", action="store_true", help="with and without motors")
+    conv.set_defaults(run=_step_convergence)
 
     args = parser.parse_args(argv)
     if getattr(args, "config", None) is None:

@@ -13,7 +13,9 @@ import pytest
 
 from conftest import ROOT
 from safeshed.case.build import make_case
+from safeshed.errors import InputError
 from safeshed.sim import acmotor as am
+from safeshed.sim.convergence import step_convergence
 from safeshed.sim.report import Envelope, recovery_summary
 from safeshed.sim.settings import parse_settings
 from safeshed.sim.simulator import Fault, Simulator
@@ -102,10 +104,9 @@ def test_fault_free_segment_is_refused_where_it_is_not(case, settings):
 
 
 def _max_difference(case, settings, fault, horizon_s, motors):
-    coarse = Simulator(case, settings.with_(motors=motors)).simulate(fault, horizon_s)
-    fine = Simulator(case, settings.with_(step_s=0.001, motors=motors)).simulate(fault, horizon_s)
-    ratio = int(round(settings.step_s / 0.001))
-    return np.abs(coarse.v_pu - fine.v_pu[::ratio]).max()
+    rows = step_convergence(case, settings.with_(motors=motors), fault, horizon_s,
+                            [settings.step_s], 0.001)
+    return rows[0]["max_dv_pu"]
 
 
 def test_step_convergence_without_motors(case, settings):
@@ -113,9 +114,24 @@ def test_step_convergence_without_motors(case, settings):
     assert _max_difference(case, settings, Fault(4, 0.15), 10.0, motors=False) < 0.005
 
 
+def test_modified_euler_converges_at_second_order_without_motors(case, settings):
+    """Halving the step divides the error by about 4 when every model is continuous."""
+    rows = step_convergence(case, settings.with_(motors=False), Fault(4, 0.15), 2.0,
+                            [0.01, 0.005, 0.0025], 0.0005)
+    errors = [row["max_dv_pu"] for row in rows]
+    assert errors[0] / errors[1] > 3.0 and errors[1] / errors[2] > 3.0
+
+
+def test_step_convergence_refuses_a_step_that_is_no_multiple_of_the_reference(case, settings):
+    with pytest.raises(InputError, match="whole multiple"):
+        step_convergence(case, settings, Fault(4, 0.15), 0.1, [0.0015], 0.001)
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "known: with the A/C motors the 5-ms run differs from the 1-ms run by 0.0061 pu at "
-    "1.18 s, just after clearing (0.0023 pu at 2.0 s); the bound is 0.005 pu"))
+    "1.18 s, just after clearing (0.0023 pu at 2.0 s); the bound is 0.005 pu. The motors' "
+    "region and contactor updates act once per step, after it, so the error falls only in "
+    "proportion to the step (safeshed step-convergence)"))
 def test_step_convergence_with_motors_until_the_pole_slip(case, settings):
     """With motors the same fault ends in a pole slip of generator 31 at about 2.33 s, and
     trajectories of different steps cannot be compared point by point after it; before it
