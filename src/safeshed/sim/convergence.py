@@ -30,5 +30,5 @@ def step_convergence(case, settings: SimulationSettings, fault: Fault, horizon_s
         diff = np.abs(run.v_pu[:n] - reference.v_pu[::ratio][:n])
         k, b = np.unravel_index(int(diff.argmax()), diff.shape)
         rows.append({"step_s": step_s, "max_dv_pu": float(diff[k, b]), "t_s": float(run.t_s[k]),
-                     "bus": int(run.bus[b]), "status": run.status})
+                     "bus": int(run.bus[b])})
     return rows
