@@ -59,18 +59,28 @@ def _export_psse(args: argparse.Namespace) -> None:
     print(f"wrote {args.raw} (PSS/E RAW v33) and {args.dyr} (DYR)")
 
 
-def _cct(args: argparse.Namespace) -> None:
+def _case_and_settings(args: argparse.Namespace):
+    """The case and simulation settings of ``args.config`` (commands that run the simulator)."""
     from safeshed.case.build import make_case
     from safeshed.sim.settings import parse_settings
-    from safeshed.sim.simulator import Simulator
-    from safeshed.sim.stability import critical_clearing_time
 
     config = load_config(args.config)
     source = " + ".join(map(str, args.config))
-    settings = parse_settings(config, source)
-    case = make_case(config, source)
+    return make_case(config, source), parse_settings(config, source)
+
+
+def _motor_modes(args: argparse.Namespace) -> tuple[bool, ...]:
+    """Motors on, off, or both (``--no-motors``, ``--both``)."""
+    return (True, False) if args.both else (not args.no_motors,)
+
+
+def _cct(args: argparse.Namespace) -> None:
+    from safeshed.sim.simulator import Simulator
+    from safeshed.sim.stability import critical_clearing_time
+
+    case, settings = _case_and_settings(args)
     print("bus  motors  critical clearing time (s)")
-    for motors in (True, False) if args.both else (not args.no_motors,):
+    for motors in _motor_modes(args):
         sim = Simulator(case, settings.with_(motors=motors))
         for bus in args.buses:
             cct = critical_clearing_time(sim, bus, args.max)
@@ -80,20 +90,15 @@ def _cct(args: argparse.Namespace) -> None:
 
 
 def _step_convergence(args: argparse.Namespace) -> None:
-    from safeshed.case.build import make_case
     from safeshed.sim.convergence import step_convergence
-    from safeshed.sim.settings import parse_settings
     from safeshed.sim.simulator import Fault
 
-    config = load_config(args.config)
-    source = " + ".join(map(str, args.config))
-    settings = parse_settings(config, source)
-    case = make_case(config, source)
+    case, settings = _case_and_settings(args)
     fault = Fault(args.fault_bus, args.duration, settings.fault_start_s)
     print(f"bus-{args.fault_bus} fault of {args.duration} s, {args.horizon} s, against "
           f"{args.reference * 1e3:g} ms: largest |V| difference of any bus")
     print("motors  step (ms)  max |dV| (pu)  at t (s)  bus")
-    for motors in (True, False) if args.both else (not args.no_motors,):
+    for motors in _motor_modes(args):
         rows = step_convergence(case, settings.with_(motors=motors), fault, args.horizon,
                                 args.steps, args.reference)
         for row in rows:

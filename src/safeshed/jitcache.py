@@ -43,21 +43,20 @@ def configure(package_dir: Path = PACKAGE_DIR) -> Path:
     """
     name = f"{_PREFIX}{source_hash(package_dir)}"
     user_root = os.environ.get("NUMBA_CACHE_DIR")
-    if user_root:
-        current = Path(user_root) / name
-        current.mkdir(parents=True, exist_ok=True)
+    xdg = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    roots = [Path(user_root)] if user_root else [package_dir / "__pycache__" / "numba",
+                                                 Path(xdg) / "safeshed" / "numba"]
+    for root in roots:
+        current = root / name
+        try:
+            current.mkdir(parents=True, exist_ok=True)
+            break
+        except OSError:
+            continue
     else:
-        xdg = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-        for root in (package_dir / "__pycache__" / "numba", Path(xdg) / "safeshed" / "numba"):
-            current = root / name
-            try:
-                current.mkdir(parents=True, exist_ok=True)
-                break
-            except OSError:
-                continue
-        else:
-            raise OSError(f"safeshed: no writable folder for Numba's cache (tried {current.parent} "
-                          "and the package's __pycache__); set NUMBA_CACHE_DIR")
+        raise OSError(f"safeshed: no writable folder for Numba's cache (tried "
+                      f"{', '.join(map(str, roots))}); set NUMBA_CACHE_DIR")
+    if not user_root:
         os.utime(current)
         versions = sorted(root.glob(f"{_PREFIX}*"), key=lambda p: p.stat().st_mtime,
                           reverse=True)
