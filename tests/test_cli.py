@@ -60,6 +60,17 @@ def test_step_convergence_prints_one_row_per_step():
     assert float(rows[0][2]) > float(rows[1][2]) > 0.0
 
 
+def test_step_convergence_takes_the_motor_logic():
+    """The convergent logic: 5 ms against 2.5 ms on the first 0.25 s after clearing."""
+    errors = {}
+    for logic in ("per_step", "convergent"):
+        result = run("step-convergence", "--motor-logic", logic, "--horizon", "1.4", "--steps",
+                     "0.005", "--reference", "0.0025")
+        assert result.returncode == 0, result.stderr
+        errors[logic] = float(result.stdout.splitlines()[2].split()[2])
+    assert errors["convergent"] < errors["per_step"]
+
+
 def test_step_convergence_bad_step_is_a_clear_error():
     result = run("step-convergence", "--no-motors", "--horizon", "1.1", "--steps", "0.003",
                  "--reference", "0.002")

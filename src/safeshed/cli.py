@@ -34,7 +34,7 @@ def _simulate(args: argparse.Namespace) -> None:
     changes = {"motors": not args.no_motors}
     for key, value in (("step_s", args.step), ("horizon_s", args.horizon),
                        ("fault_x_pu", args.fault_x), ("fault_r_pu", args.fault_r),
-                       ("fault_start_s", args.fault_start)):
+                       ("fault_start_s", args.fault_start), ("motor_logic", args.motor_logic)):
         if value is not None:
             changes[key] = value
     settings = parse_settings(config, source).with_(**changes)
@@ -66,7 +66,16 @@ def _case_and_settings(args: argparse.Namespace):
 
     config = load_config(args.config)
     source = " + ".join(map(str, args.config))
-    return make_case(config, source), parse_settings(config, source)
+    settings = parse_settings(config, source)
+    if args.motor_logic is not None:
+        settings = settings.with_(motor_logic=args.motor_logic)
+    return make_case(config, source), settings
+
+
+def _add_motor_logic(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--motor-logic", choices=["per_step", "convergent"],
+                         help="when the A/C motors' discrete logic acts (default from config: "
+                              "simulation.motor_logic)")
 
 
 def _motor_modes(args: argparse.Namespace) -> tuple[bool, ...]:
@@ -132,6 +141,7 @@ def main(argv: list[str] | None = None) -> int:
     sim.add_argument("--step", type=float, help="integration step, s (default from config)")
     sim.add_argument("--horizon", type=float, help="simulated time, s (default from config)")
     sim.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
+    _add_motor_logic(sim)
     sim.add_argument("--out", type=Path, required=True, help="trajectory CSV")
     sim.add_argument("--summary", action="store_true", help="print recovery figures")
     sim.add_argument("--summary-json", type=Path, help="write recovery figures as JSON")
@@ -151,6 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     cct.add_argument("--max", type=float, default=0.5, help="longest duration tried, s")
     cct.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
     cct.add_argument("--both", action="store_true", help="with and without motors")
+    _add_motor_logic(cct)
     cct.set_defaults(run=_cct)
 
     conv = commands.add_parser("step-convergence",
@@ -167,6 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     conv.add_argument("--reference", type=float, default=0.0005, help="reference step, s")
     conv.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
     conv.add_argument("--both", action="store_true", help="with and without motors")
+    _add_motor_logic(conv)
     conv.set_defaults(run=_step_convergence)
 
     args = parser.parse_args(argv)

@@ -32,7 +32,8 @@ BASE_MVA = 100.0
 H_S = 0.005  # GridPACK step of the paper
 
 KERNELS = ("acmotor_current", "acmotor_current_jacobian", "acmotor_power",
-           "acmotor_motor_power", "acmotor_derivatives", "acmotor_post_step", "acmotor_shed")
+           "acmotor_motor_power", "acmotor_derivatives", "acmotor_post_step", "acmotor_shed",
+           "acmotor_reclassify", "contactor_seen", "measured_voltage_after")
 
 
 @pytest.fixture(params=["compiled", "py_func"])
@@ -46,11 +47,11 @@ def k(request):
 
 
 def make(overrides=None, base=CASE, p_mw=200.0, q_mvar=73.6, v0_pu=1.0, q0_rule="a",
-         b_restall=False):
+         b_restall=False, convergent=False):
     params = dict(base)
     params.update(overrides or {})
     par = m.pack_acmotor_params(params)
-    return m.init_acmotor(par, p_mw, q_mvar, v0_pu, BASE_MVA, q0_rule, b_restall)
+    return m.init_acmotor(par, p_mw, q_mvar, v0_pu, BASE_MVA, q0_rule, b_restall, convergent)
 
 
 def step(k, cst, state, v_pu, dt_s=H_S, f_bus_pu=1.0):
@@ -378,6 +379,60 @@ def test_contactor_follows_filtered_voltage(k):
     assert state[m.S_KCON] == 1.0
     hold(k, cst, state, 0.0, 20)
     assert state[m.S_VM] < 0.4 and state[m.S_KCON] == 0.0
+
+
+@pytest.mark.parametrize("convergent", [False, True])
+def test_contactor_seen_follows_the_stage_voltage_only_when_convergent(k, convergent):
+    """Once per step the network sees the fraction the last post-step set; convergent, the
+    fraction at the present V_m, with the memory of the last post-step."""
+    cst, state = make({"tstall_s": 100.0}, convergent=convergent)
+    hold(k, cst, state, 0.0, 40)                # dropped out entirely, memory near 0
+    assert state[m.S_KCON] == 0.0
+    for vm, on_ramp in [(0.50, 0.0), (0.60, 0.5), (0.63, 0.8), (0.70, 1.0)]:
+        state[m.S_VM] = vm                      # a stage value, within a step
+        expected = on_ramp if convergent else 0.0
+        assert k.contactor_seen(cst, state) == pytest.approx(expected, abs=1e-12)
+
+
+def test_convergent_contactor_is_the_one_the_post_step_sets(k):
+    """Along a dip and a recovery, the fraction the convergent network sees at the end of a
+    step equals what the post-step then stores (memory updated or not), so a moving
+    contactor alone never calls for another network solution."""
+    cst, state = make({"tstall_s": 100.0}, convergent=True)
+    fractions = set()
+    for v in [1.0, 0.6, 0.45, 0.42, 0.48, 0.58, 0.62, 0.66, 0.45, 0.38, 0.6, 0.7, 1.0]:
+        for _ in range(3):
+            step(k, cst, state, v)
+            assert state[m.S_KCON] == k.contactor_seen(cst, state)
+            fractions.add(round(state[m.S_KCON], 3))
+    assert len(fractions) > 10  # the contactor went through its ramps, not only 0 and 1
+
+
+@pytest.mark.parametrize("v0, v1", [(0.0, 0.0), (0.86, 0.86), (0.2, 0.9), (0.9, 0.3)])
+def test_measured_voltage_after_is_exact_for_a_linear_voltage(k, v0, v1):
+    """Against the closed form of Tv dVm/dt = V(t) - Vm with V linear over the step."""
+    cst, _ = make()
+    tv, h, vm0 = cst[m.C_TV], H_S, 0.35
+    slope = (v1 - v0) / h
+    # Vm(t) = V(t) - slope Tv + (vm0 - v0 + slope Tv) exp(-t / Tv)
+    exact = v1 - slope * tv + (vm0 - v0 + slope * tv) * math.exp(-h / tv)
+    assert k.measured_voltage_after(vm0, v0, v1, h, cst) == pytest.approx(exact, abs=1e-14)
+
+
+def test_measured_voltage_after_without_lag_is_the_voltage(k):
+    cst, _ = make({"tv_s": 0.0})
+    assert k.measured_voltage_after(0.35, 0.2, 0.9, H_S, cst) == 0.9
+
+
+def test_reclassify_sets_the_region_of_the_voltage_only(k):
+    cst, state = make()
+    timers = state[m.S_T_STALL:].copy()
+    assert k.reclassify(0.2, cst, state) is True and state[m.S_REGION] == m.REGION_III
+    assert k.reclassify(0.3, cst, state) is False
+    assert k.reclassify(0.75, cst, state) is True and state[m.S_REGION] == m.REGION_II
+    assert k.reclassify(1.0, cst, state) is True and state[m.S_REGION] == m.REGION_I
+    np.testing.assert_array_equal(state[m.S_T_STALL:], timers)
+    assert state[m.S_RUN_A] == 1.0  # classification alone never stalls
 
 
 # ---- undervoltage relay ------------------------------------------------------------------

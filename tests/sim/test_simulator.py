@@ -127,16 +127,59 @@ def test_step_convergence_refuses_a_step_that_is_no_multiple_of_the_reference(ca
         step_convergence(case, settings, Fault(4, 0.15), 0.1, [0.0015], 0.001)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known: with the A/C motors the 5-ms run differs from the 1-ms run by 0.0061 pu at "
-    "1.18 s, just after clearing (0.0023 pu at 2.0 s); the bound is 0.005 pu. The motors' "
-    "region and contactor updates act once per step, after it, so the error falls only in "
-    "proportion to the step (safeshed step-convergence)"))
-def test_step_convergence_with_motors_until_the_pole_slip(case, settings):
+@pytest.mark.parametrize("motor_logic", [
+    pytest.param("per_step", marks=pytest.mark.xfail(strict=True, reason=(
+        "known: with the motor logic once per step (PSS/E, GridPACK), the 5-ms run differs "
+        "from the 1-ms run by 0.0061 pu at 1.18 s, just after clearing; the bound is 0.005 "
+        "pu. The contactor lags V_m by a step and the regions change only at step ends, so "
+        "the error falls only in proportion to the step (safeshed step-convergence)"))),
+    "convergent"])
+def test_step_convergence_with_motors_until_the_pole_slip(case, settings, motor_logic):
     """With motors the same fault ends in a pole slip of generator 31 at about 2.33 s, and
     trajectories of different steps cannot be compared point by point after it; before it
     (to 2.0 s) the 5-ms run agrees with the 1-ms run."""
-    assert _max_difference(case, settings, Fault(4, 0.15), 2.0, motors=True) < 0.005
+    assert _max_difference(case, settings.with_(motor_logic=motor_logic), Fault(4, 0.15), 2.0,
+                           motors=True) < 0.005
+
+
+def test_only_the_convergent_motor_logic_converges_faster_than_first_order(case, settings):
+    """Halving the step from 5 ms: the error falls by a factor of about 2 with the logic once
+    per step, and by more with the convergent logic (against a 0.5-ms run, to 2 s)."""
+    ratios = {}
+    for logic in ("per_step", "convergent"):
+        rows = step_convergence(case, settings.with_(motor_logic=logic), Fault(4, 0.15), 2.0,
+                                [0.005, 0.0025], 0.0005)
+        ratios[logic] = rows[0]["max_dv_pu"] / rows[1]["max_dv_pu"]
+    assert ratios["per_step"] < 2.3
+    assert ratios["convergent"] > 2.5
+
+
+@pytest.mark.parametrize("motor_logic", ["per_step", "convergent"])
+def test_convergent_logic_reclassifies_the_motors_at_fault_clearing(case, settings,
+                                                                     motor_logic):
+    """At t+ of clearing, the convergent logic leaves every motor in the region of its
+    voltage; once per step, the motors that were in region III during the fault stay
+    there for the first step after it."""
+    from safeshed.sim import engine as en
+
+    sim = Simulator(case, settings.with_(motor_logic=motor_logic))
+    fault = Fault(4, 0.15)
+    sim.reset(fault)
+    sim.advance(steps(settings.fault_start_s + fault.duration_s, settings), 4)
+    m = sim.model
+    assert (m.mo_state[:, am.S_REGION] == am.REGION_III).all()
+    assert en.set_fault(m, False)
+    stale = [am.acmotor_reclassify(abs(m.v[m.nl_bus[m.mo_slot[r]]]), m.mo_cst[r],
+                                   m.mo_state[r].copy()) for r in range(m.mo_cst.shape[0])]
+    assert not any(stale) if motor_logic == "convergent" else all(stale)
+
+
+def test_an_unknown_motor_logic_is_named(project_config):
+    config = json.loads(json.dumps(project_config))
+    config["simulation"]["motor_logic"] = "sometimes"
+    with pytest.raises(InputError, match="simulation.motor_logic") as err:
+        parse_settings(config, "my.yaml")
+    assert "my.yaml" in str(err.value) and "sometimes" in str(err.value)
 
 
 def test_compiled_engine_equals_plain_python(tmp_path, case, settings):

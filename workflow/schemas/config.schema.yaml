@@ -74,8 +74,8 @@ properties:
   simulation:
     type: object
     additionalProperties: false
-    required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, static_load, fault, network,
-               loss_of_synchronism]
+    required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, motor_logic,
+               static_load, fault, network, loss_of_synchronism]
     properties:
       step_s: {type: number, exclusiveMinimum: 0}
       horizon_s: {type: number, exclusiveMinimum: 0}
@@ -83,6 +83,7 @@ properties:
       q0_rule: {enum: [a, b]}
       swing_equation: {enum: [power, torque]}
       b_restall: {type: boolean}
+      motor_logic: {enum: [per_step, convergent]}
       static_load:
         type: object
         additionalProperties: false

@@ -26,10 +26,13 @@ injection ``Y_a V - I(V)``, as a good approximation of ``dI/dV`` for fixed-point
 
 Within a network solution the running region (I, II, III), the run/stall flags and all
 fractions are frozen at their state values; ``acmotor_post_step`` re-classifies after each
-accepted step. A frozen region's curve evaluated outside its voltage interval is continued as a
-constant admittance from the nearest end of the interval. That keeps the current continuous in
-V (for Newton) and finite as V -> 0 (a bolted fault during the step before re-classification),
-where the region-I formula itself would be undefined (negative base, fractional exponent).
+accepted step. The one exception is the convergent logic (``C_CONVERGENT``, the setting
+``simulation.motor_logic``), where the contactor fraction follows the stage value of the
+measured voltage V_m (see ``contactor_seen``). A frozen region's curve evaluated outside its
+voltage interval is continued as a constant admittance from the nearest end of the interval.
+That keeps the current continuous in V (for Newton) and finite as V -> 0 (a bolted fault
+during the step before re-classification), where the region-I formula itself would be
+undefined (negative base, fractional exponent).
 """
 
 from __future__ import annotations
@@ -141,7 +144,8 @@ C_TTR1 = 43
 C_UVTR2 = 44
 C_TTR2 = 45
 C_B_RESTALL = 46    # 1.0: part B has its own stall timer after it restarts
-N_CST = 47
+C_CONVERGENT = 47   # 1.0: the convergent motor logic (engine.step); 0.0: once per step
+N_CST = 48
 
 # ---- columns of the state array ----------------------------------------------------------
 S_VM = 0            # measured voltage (lag Tv), drives contactor and UV relay
@@ -316,7 +320,7 @@ def _motor_admittance(v_mag_pu, cst, state, freq_dev_pu):
         gb, bb, dgb, dbb = _part_admittance(v_mag_pu, cst, region, state[S_RUN_B], fp, fq)
     wa = (1.0 - cst[C_FRST]) * state[S_FTH_A]
     wb = cst[C_FRST] * state[S_FTH_B]
-    k = cst[C_CMS] * state[S_FON] * state[S_KUV] * state[S_KCON]
+    k = cst[C_CMS] * state[S_FON] * state[S_KUV] * contactor_seen(cst, state)
     return (k * (wa * ga + wb * gb), k * (wa * ba + wb * bb),
             k * (wa * dga + wb * dgb), k * (wa * dba + wb * dbb))
 
@@ -470,19 +474,40 @@ def _thermal_trip(cst, state):
 
 
 @njit(cache=True, _nrt=False)
-def _contactor(vm_pu, cst, state):
-    # The memory V_min fixes the fraction that dropped out; while recovering, only that
-    # fraction recloses (along the reclose ramp), instead of following the dropout ramp back.
-    v_min = min(state[S_VMIN], vm_pu)
+def _contactor_fraction(vm_pu, v_min_pu, cst):
+    """Fraction still connected at measured voltage ``vm_pu`` with the memory ``v_min_pu``.
+
+    The memory fixes the fraction that dropped out; while recovering, only that fraction
+    recloses (along the reclose ramp), instead of following the dropout ramp back.
+    """
+    v_min = min(v_min_pu, vm_pu)
     if vm_pu >= cst[C_VC1ON]:
-        state[S_KCON] = 1.0
-        v_min = vm_pu
-    elif vm_pu <= v_min:
-        state[S_KCON] = _ramp(vm_pu, cst[C_VC2OFF], cst[C_VC1OFF])
-    else:
-        f_trip = 1.0 - _ramp(v_min, cst[C_VC2OFF], cst[C_VC1OFF])
-        state[S_KCON] = 1.0 - f_trip + f_trip * _ramp(vm_pu, cst[C_VC2ON], cst[C_VC1ON])
-    state[S_VMIN] = v_min
+        return 1.0
+    if vm_pu <= v_min:
+        return _ramp(vm_pu, cst[C_VC2OFF], cst[C_VC1OFF])
+    f_trip = 1.0 - _ramp(v_min, cst[C_VC2OFF], cst[C_VC1OFF])
+    return 1.0 - f_trip + f_trip * _ramp(vm_pu, cst[C_VC2ON], cst[C_VC1ON])
+
+
+@njit(cache=True, _nrt=False)
+def _contactor(vm_pu, cst, state):
+    state[S_KCON] = _contactor_fraction(vm_pu, state[S_VMIN], cst)
+    state[S_VMIN] = vm_pu if vm_pu >= cst[C_VC1ON] else min(state[S_VMIN], vm_pu)
+
+
+@njit(cache=True, _nrt=False)
+def contactor_seen(cst, state):
+    """The contactor fraction the network sees.
+
+    Once per step (the default, as in PSS/E and GridPACK): the fraction that
+    ``acmotor_post_step`` set at the end of the last step. Convergent: the fraction at
+    ``state[S_VM]``, which the engine keeps at the integrator's stage value, so that the
+    fraction follows V_m within the step instead of lagging it by one step. The memory
+    V_min can wait for ``acmotor_post_step``: updating it leaves this fraction unchanged.
+    """
+    if cst[C_CONVERGENT] != 0.0:
+        return _contactor_fraction(state[S_VM], state[S_VMIN], cst)
+    return state[S_KCON]
 
 
 @njit(cache=True, _nrt=False)
@@ -507,7 +532,7 @@ def acmotor_post_step(v_mag_pu, dt_s, cst, state, f_bus_pu):
     run flags, fractions), i.e. when the network solution at the same states must be redone.
     """
     before = (state[S_REGION], state[S_RUN_A], state[S_RUN_B], state[S_FTH_A],
-              state[S_FTH_B], state[S_KCON], state[S_KUV])
+              state[S_FTH_B], contactor_seen(cst, state), state[S_KUV])
     if cst[C_TV] <= 0.0:
         state[S_VM] = v_mag_pu
     if cst[C_TF] <= 0.0:
@@ -518,8 +543,40 @@ def acmotor_post_step(v_mag_pu, dt_s, cst, state, f_bus_pu):
     _contactor(state[S_VM], cst, state)
     _uv_relay(state[S_VM], dt_s, cst, state)
     after = (state[S_REGION], state[S_RUN_A], state[S_RUN_B], state[S_FTH_A],
-             state[S_FTH_B], state[S_KCON], state[S_KUV])
+             state[S_FTH_B], contactor_seen(cst, state), state[S_KUV])
     return before != after
+
+
+@njit(cache=True, _nrt=False)
+def acmotor_reclassify(v_mag_pu, cst, state):
+    """Set the running region from |V| alone (the region part of ``acmotor_post_step``,
+    no timer advanced); True when it changed.
+
+    The convergent logic calls it at t+ after an event (fault switched, load shed), so that
+    the region matches the voltage the event left instead of the one before it for a step.
+    """
+    region = float(_classify(v_mag_pu, cst))
+    if region == state[S_REGION]:
+        return False
+    state[S_REGION] = region
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def measured_voltage_after(vm_pu, v0_pu, v1_pu, h_s, cst):
+    """V_m after a step ``h_s``, exact for a terminal |V| going linearly from ``v0_pu`` to
+    ``v1_pu`` over the step: the convergent logic's integration of the lag Tv.
+
+    With Tv = 20 ms and a 5-ms step, modified Euler misses about 1 % of the gap to |V| per
+    step after a voltage jump, and the steep reclose ramp of the contactor (10 per pu)
+    turns that into the largest error of a 5-ms step after fault clearing.
+    Tv = 0 (algebraic): ``v1_pu``.
+    """
+    if cst[C_TV] <= 0.0:
+        return v1_pu
+    a = h_s / cst[C_TV]
+    e = math.exp(-a)
+    return e * vm_pu + (1.0 - e) * v0_pu + (v1_pu - v0_pu) * (1.0 - (1.0 - e) / a)
 
 
 @njit(cache=True)
@@ -564,15 +621,17 @@ def _find_vstallbrk(p0: float, g_st: float, v_brk: float, v_stall: float, kp2: f
 
 
 def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base_mva: float,
-                 q0_rule: str = "a", b_restall: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                 q0_rule: str = "a", b_restall: bool = False,
+                 convergent: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Constants (columns ``C_*``) and initial state (columns ``S_*``) of one motor record.
 
     The motor takes the full P of the load record (``p_mw``); ``q_mvar`` is matched through
     the shunt Y_comp, so the record's S at ``v0_pu`` is reproduced exactly. ``q0_rule``:
     "a" (WECC/PowerWorld, CompPF holds at V = 1, default) or "b" (GridPACK, CompPF holds at
     V0). ``b_restall`` gives a restarted part B its own stall timer (off by default, as in
-    GridPACK and InterPSS). Warns when V0 < V'brk, where P0 and Q0 come from the region-II
-    curve. Raises ValueError for a bad argument.
+    GridPACK and InterPSS). ``convergent`` selects the convergent motor logic
+    (``C_CONVERGENT``; off: once per step, as in PSS/E). Warns when V0 < V'brk, where P0
+    and Q0 come from the region-II curve. Raises ValueError for a bad argument.
     """
     par = np.asarray(par, dtype=np.float64)
     if par.shape != (N_PAR,):
@@ -635,6 +694,7 @@ def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base
     cst[C_VC2ON] = vc2on
     cst[C_THERMAL_ON] = 1.0 if 0.0 < par[P_TH1T] < par[P_TH2T] else 0.0
     cst[C_B_RESTALL] = 1.0 if b_restall else 0.0
+    cst[C_CONVERGENT] = 1.0 if convergent else 0.0
 
     # C_P0 and C_Q0 are still 0, so _bracket gives the bare K (V - V'brk)^N terms, from the
     # region the voltage lies in.

@@ -113,7 +113,8 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     for r in loads.motor_records:
         cst, state = am.init_acmotor(motor_par, float(net.load_p_mw[r]),
                                      float(net.load_q_mvar[r]), float(abs(v0[net.load_bus[r]])),
-                                     base, settings.q0_rule, settings.b_restall)
+                                     base, settings.q0_rule, settings.b_restall,
+                                     settings.motor_logic == "convergent")
         mo_cst.append(cst)
         mo_state.append(state)
         mo_bus.append(int(net.load_bus[r]))
@@ -181,7 +182,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         nl_v=np.zeros(n_nl, dtype=complex), nl_vlin=np.zeros(n_nl, dtype=complex),
         nl_j=np.zeros(n_nl, dtype=complex),
         nl_jac=np.zeros((n_nl, 2, 2)), nl_a=np.zeros((2 * n_nl, 2 * n_nl)),
-        nl_rhs=np.zeros(2 * n_nl),
+        nl_rhs=np.zeros(2 * n_nl), mo_vmag=np.zeros((len(mo_bus), 2)),
     )
     layout = Layout(genrou_bus=net.bus[gr_bus], gencls_bus=net.bus[gc_bus],
                     motor_bus=net.bus[np.array(mo_bus, dtype=np.int64)],

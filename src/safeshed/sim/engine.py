@@ -76,6 +76,8 @@ Model = namedtuple(
         # gr_rot: e^{j delta} of each GENROU at the last network solution's states
         "xs", "x_n", "k1", "dx", "dxs", "gr_rot", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm",
         "dw_buf", "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
+        # mo_vmag: each motor's |V| at the start of the step and at the predictor
+        "mo_vmag",
     ],
 )
 
@@ -458,41 +460,99 @@ def _fail(m, code):
     return False
 
 
+# Network solutions at t+ of an event with the convergent motor logic: a re-classified region
+# changes the voltage, which may re-classify a region again; a motor on the boundary of region
+# III could do so forever, so the last classification stands after this many.
+_MAX_RECLASSIFY = 3
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
+def _reclassify(m):
+    """Re-classify the regions of the motors with the convergent logic at the present |V|;
+    True when one changed."""
+    changed = False
+    for r in range(m.mo_cst.shape[0]):
+        if m.mo_cst[r, am.C_CONVERGENT] != 0.0:
+            v_mag = magnitude(m.v[m.nl_bus[m.mo_slot[r]]])
+            if am.acmotor_reclassify(v_mag, m.mo_cst[r], m.mo_state[r]):
+                changed = True
+    return changed
+
+
 @njit(cache=True, _nrt=False, forceinline=True)
 def resolve(m):
-    """Network solution at the present states (t+ after an event); False on failure."""
-    if not solve_network(m):
-        return _fail(m, NETWORK_FAILED)
-    if not _finite(m.x, m.v, m.ports):
-        return _fail(m, DIVERGED)
+    """Network solution at the present states (t+ after an event); False on failure.
+
+    With the convergent motor logic the motors' regions are re-classified at the new
+    voltages, and the network solved again, until they hold (at most _MAX_RECLASSIFY times).
+    """
+    for _ in range(_MAX_RECLASSIFY + 1):
+        if not solve_network(m):
+            return _fail(m, NETWORK_FAILED)
+        if not _finite(m.x, m.v, m.ports):
+            return _fail(m, DIVERGED)
+        if not _reclassify(m):
+            break
     return True
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def _motor_stage_states(m):
+    """Give the motor kernels the stage's continuous states before a network solution (the
+    convergent contactor reads V_m there)."""
+    mo_x = m.xs[OFF_MO]
+    for r in range(mo_x.shape[0]):
+        for k in range(am.N_CONT):
+            m.mo_state[r, k] = mo_x[r, k]
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
+def _motor_voltages(m, column):
+    """Each motor's |V| of the present network solution into column ``column`` of mo_vmag."""
+    for r in range(m.mo_cst.shape[0]):
+        m.mo_vmag[r, column] = magnitude(m.v[m.nl_bus[m.mo_slot[r]]])
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def step(m):
-    """Advance states and voltages by one step h; False when the run must stop."""
+    """Advance states and voltages by one step h; False when the run must stop.
+
+    Modified Euler (Heun), a network solution at each stage, then the motors' discrete
+    logic. Motors with the convergent logic (acmotor.C_CONVERGENT) instead take V_m from
+    ``acmotor.measured_voltage_after`` (exact for |V| linear between the two stages), and
+    their contactor reads the stage states handed over by ``_motor_stage_states``.
+    """
     h = m.h_s
     x = m.x
+    mo_x = m.xs[OFF_MO]
     for i in range(x.shape[0]):
         m.x_n[i] = x[i]
     derivatives(m)
+    _motor_voltages(m, 0)
     for i in range(x.shape[0]):
         m.k1[i] = m.dx[i]
         x[i] = m.x_n[i] + h * m.k1[i]
     clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    _motor_stage_states(m)
     if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     derivatives(m)
+    _motor_voltages(m, 1)
     for i in range(x.shape[0]):
         x[i] = m.x_n[i] + 0.5 * h * (m.k1[i] + m.dx[i])
+    vm_at = m.offsets[OFF_MO] + am.S_VM
+    for r in range(mo_x.shape[0]):
+        if m.mo_cst[r, am.C_CONVERGENT] != 0.0:
+            mo_x[r, am.S_VM] = am.measured_voltage_after(
+                m.x_n[vm_at + r * am.N_CONT], m.mo_vmag[r, 0], m.mo_vmag[r, 1], h, m.mo_cst[r])
     clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    _motor_stage_states(m)
     if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)
     m.status[ST_STEP] += 1
     # post-step: bus frequencies from the angle change, then the motors' discrete logic
-    mo_x = m.xs[OFF_MO]
     for s in range(m.nl_bus.shape[0]):
         theta = math.atan2(m.v[m.nl_bus[s]].imag, m.v[m.nl_bus[s]].real)
         d = theta - m.theta_prev[s]

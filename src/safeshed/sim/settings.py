@@ -18,6 +18,7 @@ class SimulationSettings:
     motors: bool
     q0_rule: str
     b_restall: bool
+    motor_logic: str
     static_p_current: float
     static_p_power: float
     static_q_current: float
@@ -68,6 +69,7 @@ def parse_settings(config: dict, source: str = "config") -> SimulationSettings:
         flags = {key: sim[key] for key in ("motors", "b_restall")}
         flags["stop"] = sync["stop"]
         q0_rule = sim["q0_rule"]
+        motor_logic = sim["motor_logic"]
         swing = sim["swing_equation"]
         max_iter = net["max_iterations"]
     except (KeyError, TypeError) as exc:
@@ -79,6 +81,9 @@ def parse_settings(config: dict, source: str = "config") -> SimulationSettings:
     if q0_rule not in ("a", "b"):
         raise InputError("must be 'a' (WECC) or 'b' (GridPACK)", file=source,
                          field="simulation.q0_rule", value=q0_rule)
+    if motor_logic not in ("per_step", "convergent"):
+        raise InputError("must be 'per_step' (PSS/E, GridPACK) or 'convergent'", file=source,
+                         field="simulation.motor_logic", value=motor_logic)
     if swing not in ("power", "torque"):
         raise InputError("must be 'power' (PSS/E) or 'torque' (ANDES)", file=source,
                          field="simulation.swing_equation", value=swing)
@@ -98,6 +103,7 @@ def parse_settings(config: dict, source: str = "config") -> SimulationSettings:
         motors=flags["motors"],
         q0_rule=q0_rule,
         b_restall=flags["b_restall"],
+        motor_logic=motor_logic,
         static_p_current=shares["p_current"],
         static_p_power=shares["p_power"],
         static_q_current=shares["q_current"],
