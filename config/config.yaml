@@ -51,10 +51,11 @@ simulation:
   swing_equation: power
   # Give a restarted motor part B its own stall timer (GridPACK and InterPSS do not).
   b_restall: false
-  # When the A/C motors' discrete logic acts: 'per_step' (PSS/E, GridPACK: contactor and
-  # regions once per step, after it) or 'convergent' (contactor within the step, measured
-  # voltage integrated exactly, regions re-classified after events); see config/README.md.
-  motor_logic: per_step
+  # When the A/C motors' discrete logic acts: 'convergent' (contactor within the step,
+  # measured voltage integrated exactly, regions re-classified after events: meets the step
+  # convergence bound at 5 ms) or 'per_step' (PSS/E, GridPACK: contactor and regions once per
+  # step, after it); see config/README.md.
+  motor_logic: convergent
   # Static loads: shares of P and Q that are constant current and constant power; the rest
   # is constant impedance (the default: all constant impedance).
   static_load:
