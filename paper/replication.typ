@@ -247,7 +247,13 @@ Which training tasks can be made safe at all? The most shedding allowed, on each
 
 *Simulator.* Ours is not GridPACK. Its models follow the PSS/E descriptions, and where the
 paper's data leave a choice (the motor record's reactive base, the swing-equation form) the
-configuration names it.
+configuration names it. One choice is about numerics: GridPACK, like PSS/E, updates the A/C
+motors' contactor and running region once per step, after it, so that through a motor's
+reconnection the error falls only in proportion to the step. This run's motor logic is
+#raw(C.simulation.motor_logic): with `convergent`, the contactor follows the filtered voltage
+within the step, that filter is integrated exactly over the step, and the regions are
+re-classified after every event, which meets the step-convergence bound of our tests at the
+5-ms step (`safeshed step-convergence`; README, The simulator).
 
 *Transient stability of the training faults.* Critical clearing times of bolted faults in
 our simulator (bisection on whole steps):
