@@ -353,6 +353,16 @@ def _scatter_pm(out, gen, pm):
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def _motor_stage_states(m):
+    """Copy the motors' continuous states from x into their state rows, where the motor
+    kernels read them (the convergent contactor, within a network solution, too)."""
+    mo_x = m.xs[OFF_MO]
+    for r in range(mo_x.shape[0]):
+        for k in range(am.N_CONT):
+            m.mo_state[r, k] = mo_x[r, k]
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def derivatives(m):
     """m.dx = f(m.x, V) with the bus voltages m.v (and the GENROU rotations m.gr_rot) of a
     network solution at m.x."""
@@ -408,10 +418,8 @@ def derivatives(m):
         ex.ieeet1_derivatives(x_ex, m.ex_p, vt, m.ex_vref, m.dxs[OFF_EX])
     mo_x = m.xs[OFF_MO]
     mo_dx = m.dxs[OFF_MO]
+    _motor_stage_states(m)
     for r in range(mo_x.shape[0]):
-        # the motor kernels read their continuous states from the state row
-        for k in range(am.N_CONT):
-            m.mo_state[r, k] = mo_x[r, k]
         slot = m.mo_slot[r]
         am.acmotor_derivatives(magnitude(m.v[m.nl_bus[slot]]), m.mo_cst[r], m.mo_state[r],
                                m.f_bus[slot], mo_dx[r])
@@ -494,16 +502,6 @@ def resolve(m):
         if not _reclassify(m):
             break
     return True
-
-
-@njit(cache=True, _nrt=False, forceinline=True)
-def _motor_stage_states(m):
-    """Give the motor kernels the stage's continuous states before a network solution (the
-    convergent contactor reads V_m there)."""
-    mo_x = m.xs[OFF_MO]
-    for r in range(mo_x.shape[0]):
-        for k in range(am.N_CONT):
-            m.mo_state[r, k] = mo_x[r, k]
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
