@@ -353,6 +353,12 @@ def _scatter_pm(out, gen, pm):
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def _motor_v_pu(m, r):
+    """|V| at the terminal of motor record r, from the present network solution."""
+    return magnitude(m.v[m.nl_bus[m.mo_slot[r]]])
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def _motor_stage_states(m):
     """Copy the motors' continuous states from x into their state rows, where the motor
     kernels read them (the convergent contactor, within a network solution, too)."""
@@ -420,9 +426,8 @@ def derivatives(m):
     mo_dx = m.dxs[OFF_MO]
     _motor_stage_states(m)
     for r in range(mo_x.shape[0]):
-        slot = m.mo_slot[r]
-        am.acmotor_derivatives(magnitude(m.v[m.nl_bus[slot]]), m.mo_cst[r], m.mo_state[r],
-                               m.f_bus[slot], mo_dx[r])
+        am.acmotor_derivatives(_motor_v_pu(m, r), m.mo_cst[r], m.mo_state[r],
+                               m.f_bus[m.mo_slot[r]], mo_dx[r])
 
 
 @njit(cache=True, _nrt=False)
@@ -481,8 +486,7 @@ def _reclassify(m):
     changed = False
     for r in range(m.mo_cst.shape[0]):
         if m.mo_cst[r, am.C_CONVERGENT] != 0.0:
-            v_mag = magnitude(m.v[m.nl_bus[m.mo_slot[r]]])
-            if am.acmotor_reclassify(v_mag, m.mo_cst[r], m.mo_state[r]):
+            if am.acmotor_reclassify(_motor_v_pu(m, r), m.mo_cst[r], m.mo_state[r]):
                 changed = True
     return changed
 
@@ -508,7 +512,7 @@ def resolve(m):
 def _motor_voltages(m, column):
     """Each motor's |V| of the present network solution into column ``column`` of mo_vmag."""
     for r in range(m.mo_cst.shape[0]):
-        m.mo_vmag[r, column] = magnitude(m.v[m.nl_bus[m.mo_slot[r]]])
+        m.mo_vmag[r, column] = _motor_v_pu(m, r)
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
@@ -558,12 +562,9 @@ def step(m):
         m.f_bus[s] = 1.0 + d / (m.omega_b * h)
         m.theta_prev[s] = theta
     changed = False
-    for r in range(mo_x.shape[0]):
-        for k in range(am.N_CONT):
-            m.mo_state[r, k] = mo_x[r, k]
-        slot = m.mo_slot[r]
-        if am.acmotor_post_step(magnitude(m.v[m.nl_bus[slot]]), h, m.mo_cst[r], m.mo_state[r],
-                                m.f_bus[slot]):
+    for r in range(mo_x.shape[0]):  # their state rows hold x since _motor_stage_states above
+        if am.acmotor_post_step(_motor_v_pu(m, r), h, m.mo_cst[r], m.mo_state[r],
+                                m.f_bus[m.mo_slot[r]]):
             changed = True
         for k in range(am.N_CONT):
             mo_x[r, k] = m.mo_state[r, k]
