@@ -15,6 +15,7 @@ from conftest import ROOT
 from safeshed.case.build import make_case
 from safeshed.errors import InputError
 from safeshed.sim import acmotor as am
+from safeshed.sim import engine as en
 from safeshed.sim.convergence import step_convergence
 from safeshed.sim.report import Envelope, recovery_summary
 from safeshed.sim.settings import parse_settings
@@ -70,6 +71,39 @@ def _continue(sim, n_controls=15):
             sim.shed(np.array([0.2, 0.1, 0.0]))
         rows.append(sim.advance(20, 4))
     return np.vstack(rows), sim.model.x.copy(), sim.model.mo_state.copy(), sim.model.v.copy()
+
+
+@pytest.mark.parametrize("impl", ["compiled", "py_func"])
+def test_port_transfer_holds_the_entries_of_z_after_every_change(case, settings, impl):
+    """The stepping loop reads Z through zp_re and zp_im: they must be its entries, bit for
+    bit, after assembly, fault application, clearing, shedding and reset."""
+    sim = Simulator(case, settings)
+    m = sim.model
+    sources = np.concatenate([m.gr_bus, m.gc_bus, m.nl_bus])
+
+    def check(when):
+        z = m.z[np.ix_(m.ports, sources)].T
+        assert np.array_equal(m.zp_re, z.real) and np.array_equal(m.zp_im, z.imag), when
+        if impl == "py_func":
+            zp_re, zp_im = np.full_like(m.zp_re, np.nan), np.full_like(m.zp_im, np.nan)
+            en.port_transfer.py_func(m.z, m.ports, m.gr_bus, m.gc_bus, m.nl_bus, zp_re, zp_im)
+            assert np.array_equal(zp_re, m.zp_re) and np.array_equal(zp_im, m.zp_im), when
+
+    check("assembled")
+    z0 = m.z.copy()
+    sim.reset(Fault(4, 0.15))
+    sim.advance(steps(1.05, settings), 4)
+    assert m.fault[en.FAULT_ON] != 0.0
+    check("fault on")
+    sim.advance(steps(0.15, settings), 4)
+    assert m.fault[en.FAULT_ON] == 0.0
+    check("fault cleared")
+    sim.shed(np.array([0.2, 0.0, 0.1]))
+    assert not np.array_equal(m.z, z0)
+    check("shed")
+    sim.reset(None)
+    assert np.array_equal(m.z, z0)
+    check("reset")
 
 
 def test_fault_free_segment_restored_is_the_simulated_one(case, settings):

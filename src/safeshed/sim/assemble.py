@@ -136,6 +136,12 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     dx = np.zeros_like(x)
     n_nl = len(nl_bus)
     n_gov_max = max([1] + [len(gov[m][1]) for m in gov] + [len(ex_gen)])
+    ports = np.array(sorted(set(gr_bus.tolist()) | set(gc_bus.tolist()) | set(nl_bus.tolist())),
+                     dtype=np.int64)
+    z = np.linalg.inv(y_base)
+    n_src = len(gr_bus) + len(gc_bus) + n_nl
+    zp_re, zp_im = np.zeros((n_src, len(ports))), np.zeros((n_src, len(ports)))
+    en.port_transfer(z, ports, gr_bus, gc_bus, nl_bus, zp_re, zp_im)
     fault = np.zeros(3, dtype=complex)
     if fault_bus is not None:
         fault[en.FAULT_Y] = settings.fault_admittance_pu
@@ -158,8 +164,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         ga_p=gov["GAST"][0], ga_gen=gov["GAST"][1], ga_pref=gov["GAST"][2],
         sg_p=gov["IEESGO"][0], sg_gen=gov["IEESGO"][1], sg_pref=gov["IEESGO"][2],
         nl_bus=nl_bus,
-        ports=np.array(sorted(set(gr_bus.tolist()) | set(gc_bus.tolist()) | set(nl_bus.tolist())),
-                       dtype=np.int64),
+        ports=ports, nl_port=np.searchsorted(ports, nl_bus).astype(np.int64),
         mo_cst=mo_cst,
         mo_slot=np.array([slot[b] for b in mo_bus], dtype=np.int64),
         mo_ctrl=np.array([ctrl_of.get(b, -1) for b in mo_bus], dtype=np.int64),
@@ -168,7 +173,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         zs_s0=loads.zs_s0, zs_v0=loads.zs_v0, zs_frac=loads.zs_frac,
         zs_vbreak=settings.power_to_impedance_below_pu,
         ctrl_bus=ctrl_bus, ctrl_y_static=ctrl_y_static, ctrl_p_mw=ctrl_p_mw,
-        x=x, mo_state=mo_state, v=v0.astype(complex).copy(), z=np.linalg.inv(y_base),
+        x=x, mo_state=mo_state, v=v0.astype(complex).copy(), z=z, zp_re=zp_re, zp_im=zp_im,
         y_delta=np.zeros(n, dtype=complex), ctrl_fon=np.ones(len(ctrl_bus)), fault=fault,
         f_bus=np.ones(n_nl), theta_prev=np.angle(v0[nl_bus]).astype(float),
         status=np.array([en.OK, 0, -1, 0], dtype=np.int64),
@@ -183,6 +188,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         nl_j=np.zeros(n_nl, dtype=complex),
         nl_jac=np.zeros((n_nl, 2, 2)), nl_a=np.zeros((2 * n_nl, 2 * n_nl)),
         nl_rhs=np.zeros(2 * n_nl), mo_vmag=np.zeros((len(mo_bus), 2)),
+        vp_re=np.zeros(len(ports)), vp_im=np.zeros(len(ports)),
     )
     layout = Layout(genrou_bus=net.bus[gr_bus], gencls_bus=net.bus[gc_bus],
                     motor_bus=net.bus[np.array(mo_bus, dtype=np.int64)],

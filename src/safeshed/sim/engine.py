@@ -11,7 +11,9 @@ fault clearing inverts Y again. Injections are nonzero only at machine buses (No
 currents) and at "nonlinear" buses (motor records, non-impedance static loads), so
 ``V = Z I`` is evaluated with the few nonzero columns, and a small Newton iteration on the
 nonlinear buses makes their currents consistent with their voltages. This is the full
-network solution (every bus voltage), not an approximation of it.
+network solution (every bus voltage), not an approximation of it. The stepping loop needs
+the voltages of the port buses only (machines and nonlinear loads), so the entries of Z it
+reads are also kept apart, in ``zp_re`` and ``zp_im`` (``port_transfer``).
 
 Time integration. Modified Euler (Heun), explicit, with a network solution at each stage,
 as PSS/E-style tools do (models.md section 8). Motor regions and flags are frozen during a
@@ -65,19 +67,20 @@ Model = namedtuple(
         "ex_p", "ex_gen", "ex_vref",
         "tg_p", "tg_gen", "tg_pref", "g1_p", "g1_gen", "g1_pref",
         "ga_p", "ga_gen", "ga_pref", "sg_p", "sg_gen", "sg_pref",
-        "nl_bus", "ports",
+        "nl_bus", "ports", "nl_port",
         "mo_cst", "mo_slot", "mo_ctrl",
         "zs_slot", "zs_ctrl", "zs_s0", "zs_v0", "zs_frac", "zs_vbreak",
         "ctrl_bus", "ctrl_y_static", "ctrl_p_mw",
         # state (mutated in place)
-        "x", "mo_state", "v", "z", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
+        "x", "mo_state", "v", "z", "zp_re", "zp_im", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
         "status",
         # work arrays; xs and dxs: a 2-D view of x and of dx for each model (index OFF_*);
         # gr_rot: e^{j delta} of each GENROU at the last network solution's states
         "xs", "x_n", "k1", "dx", "dxs", "gr_rot", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm",
         "dw_buf", "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
-        # mo_vmag: each motor's |V| at the start of the step and at the predictor
-        "mo_vmag",
+        # mo_vmag: each motor's |V| at the start of the step and at the predictor;
+        # vp_re, vp_im: the port voltages while solve_network sums them
+        "mo_vmag", "vp_re", "vp_im",
     ],
 )
 
@@ -123,6 +126,44 @@ def refactor(m):
     for i in range(y.shape[0]):
         y[i, i] += m.y_delta[i]
     m.z[:, :] = np.linalg.inv(y)
+
+
+@njit(cache=True, _nrt=False)
+def port_transfer(z, ports, gr_bus, gc_bus, nl_bus, zp_re, zp_im):
+    """zp[g, q] = Z[ports[q], source g], sources the GENROU, GENCLS and nonlinear buses in that
+    order, split into real and imaginary parts; to be called whenever Z changes.
+
+    Stored source by source, a source's terms for all ports are adjacent, so the sums over
+    sources advance side by side for all ports (and vectorise) instead of one port's long
+    chain of dependent additions; each port's sum keeps its order, so the voltages are those
+    of Z itself, bit for bit.
+    """
+    g = 0
+    for buses in (gr_bus, gc_bus, nl_bus):
+        for k in range(buses.shape[0]):
+            for q in range(ports.shape[0]):
+                zp_re[g, q] = z[ports[q], buses[k]].real
+                zp_im[g, q] = z[ports[q], buses[k]].imag
+            g += 1
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
+def _z_changed(m):
+    port_transfer(m.z, m.ports, m.gr_bus, m.gc_bus, m.nl_bus, m.zp_re, m.zp_im)
+
+
+@njit(cache=True, _nrt=False)
+def _add_port_terms(zp_re, zp_im, first, currents, acc_re, acc_im):
+    """acc[q] += zp[first + k, q] currents[k] for every source k of ``currents``."""
+    for k in range(currents.shape[0]):
+        cr = currents[k].real
+        ci = currents[k].imag
+        g = first + k
+        for q in range(acc_re.shape[0]):
+            a = zp_re[g, q]
+            b = zp_im[g, q]
+            acc_re[q] += a * cr - b * ci  # the complex product's parts, as Numba forms them
+            acc_im[q] += a * ci + b * cr
 
 
 @njit(cache=True, _nrt=False)
@@ -208,15 +249,22 @@ def _nonlinear_injections(mo_cst, mo_slot, mo_state, zs_slot, zs_ctrl, zs_s0, zs
         nl_jac[s, 1, 1] -= fon * d_vi.imag
 
 
+@njit(cache=True, _nrt=False, forceinline=True)
+def _z_nn(zp_re, zp_im, nl_first, nl_port, s, t):
+    """Z[nl_bus[s], nl_bus[t]] from the port transfer matrix (nl_first: the first nonlinear
+    source)."""
+    return complex(zp_re[nl_first + t, nl_port[s]], zp_im[nl_first + t, nl_port[s]])
+
+
 @njit(cache=True, _nrt=False)
-def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
+def _residual(zp_re, zp_im, nl_first, nl_port, nl_j, nl_rhs, v_lin, nl_v):
     """Newton residual at nl_v into nl_rhs (negated); returns its largest magnitude."""
-    n_nl = nl_bus.shape[0]
+    n_nl = nl_port.shape[0]
     worst = 0.0
     for s in range(n_nl):
         zsum = 0.0j
         for t in range(n_nl):
-            zsum += z[nl_bus[s], nl_bus[t]] * nl_j[t]
+            zsum += _z_nn(zp_re, zp_im, nl_first, nl_port, s, t) * nl_j[t]
         g = nl_v[s] - v_lin[s] - zsum
         nl_rhs[2 * s] = -g.real
         nl_rhs[2 * s + 1] = -g.imag
@@ -225,15 +273,15 @@ def _residual(z, nl_bus, nl_j, nl_rhs, v_lin, nl_v):
 
 
 @njit(cache=True, _nrt=False)
-def _newton_matrix(z, nl_bus, nl_jac, a):
+def _newton_matrix(zp_re, zp_im, nl_first, nl_port, nl_jac, a):
     """I - Z_nn dJ/dV in real 2x2 blocks, into a."""
-    n_nl = nl_bus.shape[0]
+    n_nl = nl_port.shape[0]
     a[:, :] = 0.0
     for s in range(n_nl):
         a[2 * s, 2 * s] = 1.0
         a[2 * s + 1, 2 * s + 1] = 1.0
         for t in range(n_nl):
-            zc = z[nl_bus[s], nl_bus[t]]
+            zc = _z_nn(zp_re, zp_im, nl_first, nl_port, s, t)
             jr = nl_jac[t]
             a[2 * s, 2 * t] -= zc.real * jr[0, 0] - zc.imag * jr[1, 0]
             a[2 * s, 2 * t + 1] -= zc.real * jr[0, 1] - zc.imag * jr[1, 1]
@@ -254,19 +302,22 @@ def solve_network(m):
     mc.genrou_rotations(gr, m.gr_rot)
     mc.genrou_norton(gr, m.gr_p, m.gr_rot, m.base_mva, m.i_gr)
     mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
-    z = m.z
+    zp_re = m.zp_re
+    zp_im = m.zp_im
     v = m.v
     ports = m.ports
-    nl_bus = m.nl_bus
+    nl_port = m.nl_port
+    acc_re = m.vp_re
+    acc_im = m.vp_im
+    n_gr = m.gr_bus.shape[0]
+    nl_first = n_gr + m.gc_bus.shape[0]
+    acc_re[:] = 0.0
+    acc_im[:] = 0.0
+    _add_port_terms(zp_re, zp_im, 0, m.i_gr, acc_re, acc_im)
+    _add_port_terms(zp_re, zp_im, n_gr, m.i_gc, acc_re, acc_im)
     for q in range(ports.shape[0]):
-        i = ports[q]
-        acc = 0.0j
-        for g in range(m.gr_bus.shape[0]):
-            acc += z[i, m.gr_bus[g]] * m.i_gr[g]
-        for g in range(m.gc_bus.shape[0]):
-            acc += z[i, m.gc_bus[g]] * m.i_gc[g]
-        v[i] = acc
-    n_nl = nl_bus.shape[0]
+        v[ports[q]] = complex(acc_re[q], acc_im[q])
+    n_nl = nl_port.shape[0]
     if n_nl == 0:
         return True
     # Newton on G(V) = V - V_lin - Z_nn J(V) = 0 at the nonlinear buses, started from the
@@ -274,24 +325,25 @@ def solve_network(m):
     v_lin = m.nl_vlin
     nl_v = m.nl_v
     for s in range(n_nl):
-        v_lin[s] = v[nl_bus[s]]
+        v_lin[s] = v[ports[nl_port[s]]]
     for s in range(n_nl):
         acc = v_lin[s]
         for t in range(n_nl):
-            acc += z[nl_bus[s], nl_bus[t]] * m.nl_j[t]
+            acc += _z_nn(zp_re, zp_im, nl_first, nl_port, s, t) * m.nl_j[t]
         nl_v[s] = acc
     converged = False
     for iteration in range(m.net_max_iter + 1):
         _nonlinear_injections(m.mo_cst, m.mo_slot, m.mo_state, m.zs_slot, m.zs_ctrl, m.zs_s0,
                               m.zs_v0, m.zs_frac, m.zs_vbreak, m.ctrl_fon, mo_x, nl_v, m.nl_j,
                               m.nl_jac)
-        if _residual(m.z, m.nl_bus, m.nl_j, m.nl_rhs, v_lin, nl_v) < m.net_tol_pu:
+        if _residual(zp_re, zp_im, nl_first, nl_port, m.nl_j, m.nl_rhs, v_lin,
+                     nl_v) < m.net_tol_pu:
             converged = True
             m.status[ST_NET_ITER_MAX] = max(m.status[ST_NET_ITER_MAX], iteration)
             break
         if iteration == m.net_max_iter:
             break
-        _newton_matrix(m.z, m.nl_bus, m.nl_jac, m.nl_a)
+        _newton_matrix(zp_re, zp_im, nl_first, nl_port, m.nl_jac, m.nl_a)
         if not _solve_real(m.nl_a, m.nl_rhs, 2 * n_nl):
             return False
         for s in range(n_nl):
@@ -299,12 +351,11 @@ def solve_network(m):
     if not converged:
         return False
     # nl_j is that of the converged nl_v
+    acc_re[:] = 0.0
+    acc_im[:] = 0.0
+    _add_port_terms(zp_re, zp_im, nl_first, m.nl_j, acc_re, acc_im)
     for q in range(ports.shape[0]):
-        i = ports[q]
-        acc = 0.0j
-        for t in range(n_nl):
-            acc += z[i, nl_bus[t]] * m.nl_j[t]
-        v[i] += acc
+        v[ports[q]] += complex(acc_re[q], acc_im[q])
     return True
 
 
@@ -332,9 +383,20 @@ def all_voltages(m):
 @njit(cache=True, _nrt=False, forceinline=True)
 def port_and_observed_voltages(m, obs_bus):
     """``all_voltages`` for the buses a run without recording reads: the ports (whose values
-    it writes over those of solve_network, which sum in another order) and ``obs_bus``."""
+    it writes over those of solve_network, which sum in another order) and ``obs_bus``.
+
+    The ports' sums are those of _bus_voltage, one chain over the sources in its order, taken
+    from the port transfer matrix."""
+    acc_re = m.vp_re
+    acc_im = m.vp_im
+    acc_re[:] = 0.0
+    acc_im[:] = 0.0
+    n_gr = m.gr_bus.shape[0]
+    _add_port_terms(m.zp_re, m.zp_im, 0, m.i_gr, acc_re, acc_im)
+    _add_port_terms(m.zp_re, m.zp_im, n_gr, m.i_gc, acc_re, acc_im)
+    _add_port_terms(m.zp_re, m.zp_im, n_gr + m.gc_bus.shape[0], m.nl_j, acc_re, acc_im)
     for q in range(m.ports.shape[0]):
-        m.v[m.ports[q]] = _bus_voltage(m, m.ports[q])
+        m.v[m.ports[q]] = complex(acc_re[q], acc_im[q])
     for j in range(obs_bus.shape[0]):
         m.v[obs_bus[j]] = _bus_voltage(m, obs_bus[j])
 
@@ -591,6 +653,7 @@ def set_fault(m, on):
         m.y_delta[bus] -= y_f
         refactor(m)
         m.fault[FAULT_ON] = 0.0
+    _z_changed(m)
     return resolve(m)
 
 
@@ -620,6 +683,7 @@ def shed(m, fractions, shed_mw):
             if m.mo_ctrl[r] == k:
                 am.acmotor_shed(m.mo_cst[r], m.mo_state[r], applied)
     if any_shed:
+        _z_changed(m)
         return resolve(m)
     return True
 
