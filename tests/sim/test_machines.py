@@ -17,7 +17,7 @@ import pytest
 from safeshed.sim import exciters as exc
 from safeshed.sim import governors as gov
 from safeshed.sim import machines as mach
-from safeshed.sim.blocks import fit_scaled_quadratic, scaled_quadratic
+from safeshed.sim.blocks import divide_by, fit_scaled_quadratic, quotient_constants, scaled_quadratic
 
 BASE_MVA = 100.0
 OMEGA_B = 2.0 * math.pi * 60.0
@@ -250,6 +250,41 @@ def test_norton_current_minus_admittance_times_v0_is_the_generator_current(bus, 
     mbase = GENERATORS[bus][2]
     assert y_g[0] == pytest.approx((mbase / BASE_MVA) / complex(0.0, x_norton), rel=1e-14)
     assert i_n[0] - y_g[0] * V0 == pytest.approx((s0_sys(bus) / V0).conjugate(), abs=1e-12)
+
+
+# --- constants evaluated once ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("divisor", [0.003 + 0.2j, 0.2j, 0.5 + 0.2j, -0.7 + 0.7j, 2.0 - 1e-3j,
+                                     -1e-300 + 3.0j])
+def test_divide_by_constants_gives_the_bits_of_the_complex_division(impl, divisor):
+    constants = impl(quotient_constants)(divisor.real, divisor.imag)
+    rng = np.random.default_rng(7)
+    for a in [0j, 1.0 + 0j, -0j, 1e-300 - 1e300j] + list(rng.standard_normal(50)
+                                                          + 1j * rng.standard_normal(50)):
+        got = impl(divide_by)(complex(a), *constants)
+        want = complex(a) / divisor
+        assert (got.real, got.imag) == (want.real, want.imag)
+        assert math.copysign(1.0, got.real) == math.copysign(1.0, want.real)
+
+
+def test_genrou_derived_columns_are_the_expressions_they_replace(impl):
+    p = mach.pack_genrou([genrou_record(bus, r_source_pu=0.002 * k)
+                          for k, bus in enumerate(GENERATORS) if bus != 39])
+    before = p.copy()
+    p[:, mach.GENROU_GAMMA_D:] = np.nan
+    impl(mach.genrou_derive)(p)
+    np.testing.assert_array_equal(p, before)
+    for row in p:
+        xdp, xqp, xpp, xl = (row[c] for c in (mach.GENROU_XDP_PU, mach.GENROU_XQP_PU,
+                                               mach.GENROU_XPP_PU, mach.GENROU_XL_PU))
+        assert row[mach.GENROU_GAMMA_D] == (xdp - xpp) / (xdp - xl) ** 2
+        assert row[mach.GENROU_GAMMA_Q] == (xqp - xpp) / (xqp - xl) ** 2
+        assert row[mach.GENROU_G_QD] == ((row[mach.GENROU_XQ_PU] - xl)
+                                         / (row[mach.GENROU_XD_PU] - xl))
+        source = complex(row[mach.GENROU_RA_PU], xpp)
+        a = 0.3 - 1.7j
+        assert divide_by(a, *row[mach.GENROU_QUOT_MAJOR:mach.GENROU_QUOT_DENOM + 1]) == a / source
 
 
 # --- GENROU analytic checks ---------------------------------------------------------------------

@@ -74,6 +74,28 @@ def magnitude(z):
 
 
 @njit(cache=True, _nrt=False)
+def quotient_constants(re, im):
+    """(real_major, ratio, denominator) of CPython's complex division by re + j im, the
+    algorithm Numba compiles, for ``divide_by``."""
+    if abs(re) >= abs(im):
+        ratio = im / re
+        return 1.0, ratio, re + im * ratio
+    ratio = re / im
+    return 0.0, ratio, re * ratio + im
+
+
+@njit(cache=True, _nrt=False)
+def divide_by(a, real_major, ratio, denominator):
+    """a / (re + j im) from ``quotient_constants(re, im)``: the same bits as the division,
+    with one real division fewer and no branch on the divisor's parts."""
+    if real_major != 0.0:
+        return complex((a.real + a.imag * ratio) / denominator,
+                       (a.imag - a.real * ratio) / denominator)
+    return complex((a.real * ratio + a.imag) / denominator,
+                   (a.imag * ratio - a.real) / denominator)
+
+
+@njit(cache=True, _nrt=False)
 def clip(value, lower, upper):
     return min(max(value, lower), upper)
 

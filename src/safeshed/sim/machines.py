@@ -32,8 +32,10 @@ from safeshed.sim.blocks import (
     RULE_NON_NEGATIVE,
     RULE_POSITIVE,
     bad_value,
+    divide_by,
     fit_unit_saturation,
     magnitude,
+    quotient_constants,
     read_records,
     scaled_quadratic,
 )
@@ -56,7 +58,14 @@ GENROU_XL_PU = 13
 GENROU_SAT_A_PU = 14  # scaled-quadratic fit of S(1.0), S(1.2)
 GENROU_SAT_B = 15
 GENROU_TORQUE_FORM = 16  # 1: ANDES-style torque-form swing equation; 0: PSS/E power form
-GENROU_N_PARAMS = 17
+# Constants of the equations, derived from the columns above by pack_genrou (genrou_derive)
+GENROU_GAMMA_D = 17  # (X'd - X'') / (X'd - Xl)^2
+GENROU_GAMMA_Q = 18  # (X'q - X'') / (X'q - Xl)^2
+GENROU_G_QD = 19  # (Xq - Xl) / (Xd - Xl), the saturation's q-axis share
+GENROU_QUOT_MAJOR = 20  # quotient_constants of Ra + jX'', the source impedance
+GENROU_QUOT_RATIO = 21
+GENROU_QUOT_DENOM = 22
+GENROU_N_PARAMS = 23
 
 # GENROU state columns.
 GENROU_DELTA_RAD = 0
@@ -120,7 +129,8 @@ _GENCLS_SPEC = (
 
 
 def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
-    """GENROU parameter table [n, GENROU_N_PARAMS] from records with the project's keys.
+    """GENROU parameter table [n, GENROU_N_PARAMS] from records with the project's keys,
+    with its derived columns filled (genrou_derive).
 
     Raises ValueError (model, unit index, key) for a missing key or a bad value, including
     the reactance ordering Xl < X'' <= min(X'd, X'q), X'd <= Xd, X'q <= Xq that the
@@ -146,7 +156,34 @@ def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
                           RuntimeWarning, stacklevel=2)
         row[GENROU_SAT_A_PU], row[GENROU_SAT_B] = fit_unit_saturation(
             model, unit, "s12", 1.0, row[_GENROU_S10], 1.2, row[_GENROU_S12])
-    return np.ascontiguousarray(table[:, :GENROU_N_PARAMS])
+    table = np.ascontiguousarray(table[:, :GENROU_N_PARAMS])
+    genrou_derive(table)
+    return table
+
+
+@njit(cache=True)
+def genrou_derive(p):
+    """Fill the derived columns (GENROU_GAMMA_D to GENROU_QUOT_DENOM) of every unit.
+
+    They are expressions of constants that the equations evaluated at every call; here they
+    are evaluated once, by the same operations, so the equations give the same bits.
+    """
+    for row in p:
+        xpp, xl = row[GENROU_XPP_PU], row[GENROU_XL_PU]
+        row[GENROU_GAMMA_D] = (row[GENROU_XDP_PU] - xpp) / (row[GENROU_XDP_PU] - xl) ** 2
+        row[GENROU_GAMMA_Q] = (row[GENROU_XQP_PU] - xpp) / (row[GENROU_XQP_PU] - xl) ** 2
+        row[GENROU_G_QD] = (row[GENROU_XQ_PU] - xl) / (row[GENROU_XD_PU] - xl)
+        major, ratio, denom = quotient_constants(row[GENROU_RA_PU], xpp)
+        row[GENROU_QUOT_MAJOR] = major
+        row[GENROU_QUOT_RATIO] = ratio
+        row[GENROU_QUOT_DENOM] = denom
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
+def _genrou_divide_by_source(a, p, i):
+    """a / (Ra + jX'') of unit i."""
+    return divide_by(a, p[i, GENROU_QUOT_MAJOR], p[i, GENROU_QUOT_RATIO],
+                     p[i, GENROU_QUOT_DENOM])
 
 
 def pack_gencls(records: Sequence[Mapping[str, object]]) -> np.ndarray:
@@ -189,7 +226,7 @@ def _genrou_algebra(x, p, i, rot, v):
     network frame on the machine base.
     """
     psi_d, psi_q = _genrou_psi_pp(x, p, i)
-    i_net = (complex(psi_d, psi_q) * rot - v) / complex(p[i, GENROU_RA_PU], p[i, GENROU_XPP_PU])
+    i_net = _genrou_divide_by_source(complex(psi_d, psi_q) * rot - v, p, i)
     i_dq = 1j * i_net * rot.conjugate()
     i_d = i_dq.real
     i_q = i_dq.imag
@@ -199,13 +236,12 @@ def _genrou_algebra(x, p, i, rot, v):
     xq = p[i, GENROU_XQ_PU]
     xdp = p[i, GENROU_XDP_PU]
     xqp = p[i, GENROU_XQP_PU]
-    xpp = p[i, GENROU_XPP_PU]
     xl = p[i, GENROU_XL_PU]
     eqp = x[i, GENROU_EQP_PU]
     edp = x[i, GENROU_EDP_PU]
-    gamma_d = (xdp - xpp) / (xdp - xl) ** 2
-    gamma_q = (xqp - xpp) / (xqp - xl) ** 2
-    g_qd = (xq - xl) / (xd - xl)
+    gamma_d = p[i, GENROU_GAMMA_D]
+    gamma_q = p[i, GENROU_GAMMA_Q]
+    g_qd = p[i, GENROU_G_QD]
     xadifd = (eqp + (xd - xdp) * (i_d + gamma_d * (eqp - x[i, GENROU_PSIKD_PU] - (xdp - xl) * i_d))
               + psi_d * sat)
     # -psi''_q is E''_d: the q-axis saturation acts on it, scaled by g_qd.
@@ -238,8 +274,7 @@ def genrou_norton(x, p, rot, base_mva, out_i_n):
     for i in range(x.shape[0]):
         psi_d, psi_q = _genrou_psi_pp(x, p, i)
         e_net = complex(psi_d, psi_q) * rot[i]
-        out_i_n[i] = ((p[i, GENROU_MBASE_MVA] / base_mva) * e_net
-                      / complex(p[i, GENROU_RA_PU], p[i, GENROU_XPP_PU]))
+        out_i_n[i] = _genrou_divide_by_source((p[i, GENROU_MBASE_MVA] / base_mva) * e_net, p, i)
 
 
 @njit(cache=True)
