@@ -72,14 +72,14 @@ Model = namedtuple(
         "zs_slot", "zs_ctrl", "zs_s0", "zs_v0", "zs_frac", "zs_vbreak",
         "ctrl_bus", "ctrl_y_static", "ctrl_p_mw",
         # state (mutated in place)
-        "x", "mo_state", "v", "z", "zp_re", "zp_im", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
-        "status",
+        "x", "mo_state", "v", "z", "zp_re", "zp_im", "y_delta", "ctrl_fon", "fault", "f_bus",
+        "theta_prev", "status",
         # work arrays; xs and dxs: a 2-D view of x and of dx for each model (index OFF_*);
         # gr_rot: e^{j delta} of each GENROU at the last network solution's states
         "xs", "x_n", "k1", "dx", "dxs", "gr_rot", "i_gr", "i_gc", "v_gr", "v_gc", "efd", "pm",
         "dw_buf", "out_buf", "vt_buf", "nl_v", "nl_vlin", "nl_j", "nl_jac", "nl_a", "nl_rhs",
         # mo_vmag: each motor's |V| at the start of the step and at the predictor;
-        # vp_re, vp_im: the port voltages while solve_network sums them
+        # vp_re, vp_im: the port sums of _port_sums
         "mo_vmag", "vp_re", "vp_im",
     ],
 )
@@ -164,6 +164,20 @@ def _add_port_terms(zp_re, zp_im, first, currents, acc_re, acc_im):
             b = zp_im[g, q]
             acc_re[q] += a * cr - b * ci  # the complex product's parts, as Numba forms them
             acc_im[q] += a * ci + b * cr
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
+def _port_sums(m, machines, loads):
+    """m.vp = the terms of V = Z I at every port from the machines' Norton currents, the
+    nonlinear injections or both, in _bus_voltage's order of the sources."""
+    m.vp_re[:] = 0.0
+    m.vp_im[:] = 0.0
+    n_gr = m.gr_bus.shape[0]
+    if machines:
+        _add_port_terms(m.zp_re, m.zp_im, 0, m.i_gr, m.vp_re, m.vp_im)
+        _add_port_terms(m.zp_re, m.zp_im, n_gr, m.i_gc, m.vp_re, m.vp_im)
+    if loads:
+        _add_port_terms(m.zp_re, m.zp_im, n_gr + m.gc_bus.shape[0], m.nl_j, m.vp_re, m.vp_im)
 
 
 @njit(cache=True, _nrt=False)
@@ -307,16 +321,10 @@ def solve_network(m):
     v = m.v
     ports = m.ports
     nl_port = m.nl_port
-    acc_re = m.vp_re
-    acc_im = m.vp_im
-    n_gr = m.gr_bus.shape[0]
-    nl_first = n_gr + m.gc_bus.shape[0]
-    acc_re[:] = 0.0
-    acc_im[:] = 0.0
-    _add_port_terms(zp_re, zp_im, 0, m.i_gr, acc_re, acc_im)
-    _add_port_terms(zp_re, zp_im, n_gr, m.i_gc, acc_re, acc_im)
+    nl_first = m.gr_bus.shape[0] + m.gc_bus.shape[0]
+    _port_sums(m, True, False)
     for q in range(ports.shape[0]):
-        v[ports[q]] = complex(acc_re[q], acc_im[q])
+        v[ports[q]] = complex(m.vp_re[q], m.vp_im[q])
     n_nl = nl_port.shape[0]
     if n_nl == 0:
         return True
@@ -350,12 +358,9 @@ def solve_network(m):
             nl_v[s] += complex(m.nl_rhs[2 * s], m.nl_rhs[2 * s + 1])
     if not converged:
         return False
-    # nl_j is that of the converged nl_v
-    acc_re[:] = 0.0
-    acc_im[:] = 0.0
-    _add_port_terms(zp_re, zp_im, nl_first, m.nl_j, acc_re, acc_im)
+    _port_sums(m, False, True)  # nl_j is that of the converged nl_v
     for q in range(ports.shape[0]):
-        v[ports[q]] += complex(acc_re[q], acc_im[q])
+        v[ports[q]] += complex(m.vp_re[q], m.vp_im[q])
     return True
 
 
@@ -385,18 +390,11 @@ def port_and_observed_voltages(m, obs_bus):
     """``all_voltages`` for the buses a run without recording reads: the ports (whose values
     it writes over those of solve_network, which sum in another order) and ``obs_bus``.
 
-    The ports' sums are those of _bus_voltage, one chain over the sources in its order, taken
-    from the port transfer matrix."""
-    acc_re = m.vp_re
-    acc_im = m.vp_im
-    acc_re[:] = 0.0
-    acc_im[:] = 0.0
-    n_gr = m.gr_bus.shape[0]
-    _add_port_terms(m.zp_re, m.zp_im, 0, m.i_gr, acc_re, acc_im)
-    _add_port_terms(m.zp_re, m.zp_im, n_gr, m.i_gc, acc_re, acc_im)
-    _add_port_terms(m.zp_re, m.zp_im, n_gr + m.gc_bus.shape[0], m.nl_j, acc_re, acc_im)
+    The ports' sums are those of _bus_voltage, one chain over all the sources, taken from the
+    port transfer matrix."""
+    _port_sums(m, True, True)
     for q in range(m.ports.shape[0]):
-        m.v[m.ports[q]] = complex(acc_re[q], acc_im[q])
+        m.v[m.ports[q]] = complex(m.vp_re[q], m.vp_im[q])
     for j in range(obs_bus.shape[0]):
         m.v[obs_bus[j]] = _bus_voltage(m, obs_bus[j])
 
