@@ -19,8 +19,8 @@ from safeshed.sim.assemble import assemble
 from safeshed.sim.settings import SimulationSettings
 
 # Everything a run changes; reset restores it, so a run never depends on the runs before it.
-_MUTABLE = ("x", "mo_state", "v", "z", "zp_re", "zp_im", "y_delta", "ctrl_fon", "fault", "f_bus", "theta_prev",
-            "status", "nl_v", "nl_j", "gr_rot", "i_gr", "i_gc")
+_MUTABLE = ("x", "mo_state", "v", "z", "zp_re", "zp_im", "y_delta", "ctrl_fon", "fault",
+            "f_bus", "theta_prev", "status", "nl_v", "nl_j", "gr_rot", "i_gr", "i_gc")
 _NO_ROWS = (np.zeros((0, 0), dtype=complex), np.zeros((0, 0)), np.zeros((0, 0, 0)))
 
 
