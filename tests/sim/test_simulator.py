@@ -4,6 +4,7 @@ the compiled path against plain Python, FIDVR without and with shedding, synchro
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -104,6 +105,72 @@ def test_port_transfer_holds_the_entries_of_z_after_every_change(case, settings,
     sim.reset(None)
     assert np.array_equal(m.z, z0)
     check("reset")
+
+
+def test_machine_injections_are_those_of_the_states_after_every_event(case, settings):
+    """resolve (after fault switching, shedding and a motor's discrete change) reuses the
+    machines' Norton currents and rotations of the last network solution: they must be
+    those of the present machine states, bit for bit."""
+    sim = Simulator(case, settings)
+    m = sim.model
+    names = ("gr_rot", "i_gr", "i_gc")
+
+    def check(when):
+        held = {name: getattr(m, name).copy() for name in names}
+        en.machine_injections(m)
+        for name in names:
+            assert np.array_equal(getattr(m, name), held[name]), (when, name)
+
+    check("assembled")
+    sim.reset(Fault(4, 0.15))
+    changes = 0
+    for k in range(30):  # 3 s: fault on at 1.0 s, cleared at 1.15 s, motors stalling
+        if k == 12:
+            sim.shed(np.array([0.2, 0.0, 0.1]))
+            check("shed")
+        mo_before = m.mo_state.copy()
+        sim.advance(20, 4)
+        changes += not np.array_equal(m.mo_state[:, am.N_CONT:], mo_before[:, am.N_CONT:])
+        check(f"control step {k}")
+    assert m.fault[en.FAULT_ON] == 0.0 and changes > 0
+
+
+@pytest.mark.parametrize("impl", ["compiled", "py_func"])
+def test_wrap_angle_is_the_modulo_formula_bit_for_bit(impl):
+    wrap = en.wrap_angle if impl == "compiled" else en.wrap_angle.py_func
+    pi = np.pi
+    special = [0.0, -0.0, pi, -pi, np.nextafter(pi, 0.0), np.nextafter(-pi, 0.0),
+               np.nextafter(pi, 4.0), np.nextafter(-pi, -4.0), 2 * pi, -2 * pi, 3 * pi, 1e-300,
+               -1e-300, 1e3, -1e3, 1e17, np.inf, -np.inf, np.nan]
+    angles = np.concatenate([special, np.random.default_rng(0).uniform(-10.0, 10.0, 2000)])
+    for d in map(float, angles):
+        expected = (d + math.pi) % (2.0 * math.pi) - math.pi if math.isfinite(d) else math.nan
+        got = wrap(d)
+        assert np.array_equal(np.float64(got), np.float64(expected), equal_nan=True), d
+        assert math.copysign(1.0, got) == math.copysign(1.0, expected) or math.isnan(got), d
+
+
+@pytest.mark.parametrize("impl", ["compiled", "py_func"])
+def test_newton_residual_returns_its_largest_squared_magnitude(sim, impl):
+    """The convergence test takes the root of the returned value: it must be the largest
+    |G|^2, whose root is the largest |G| (sqrt is monotonic)."""
+    residual = en._residual if impl == "compiled" else en._residual.py_func
+    m = sim.model
+    n_nl = len(m.nl_port)
+    rng = np.random.default_rng(3)
+    nl_first = len(m.gr_bus) + len(m.gc_bus)
+    z_nn = (m.zp_re + 1j * m.zp_im)[nl_first:, m.nl_port].T
+    for _ in range(20):
+        nl_j, v_lin, nl_v = (rng.normal(size=n_nl) + 1j * rng.normal(size=n_nl)
+                             for _ in range(3))
+        rhs = np.zeros(2 * n_nl)
+        worst = residual(m.zp_re, m.zp_im, nl_first, m.nl_port, nl_j, rhs, v_lin, nl_v)
+        g = nl_v - v_lin - z_nn @ nl_j
+        assert np.allclose(rhs, -np.column_stack([g.real, g.imag]).ravel(), rtol=1e-12)
+        assert worst == pytest.approx(np.max(np.abs(g)) ** 2, rel=1e-12)
+        assert math.sqrt(worst) == max(math.sqrt(-rhs[2 * s] * -rhs[2 * s]
+                                                 + -rhs[2 * s + 1] * -rhs[2 * s + 1])
+                                       for s in range(n_nl))
 
 
 def test_fault_free_segment_restored_is_the_simulated_one(case, settings):

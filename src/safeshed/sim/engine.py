@@ -272,7 +272,8 @@ def _z_nn(zp_re, zp_im, nl_first, nl_port, s, t):
 
 @njit(cache=True, _nrt=False)
 def _residual(zp_re, zp_im, nl_first, nl_port, nl_j, nl_rhs, v_lin, nl_v):
-    """Newton residual at nl_v into nl_rhs (negated); returns its largest magnitude."""
+    """Newton residual at nl_v into nl_rhs (negated); returns the largest squared magnitude
+    of its entries (whose root, sqrt being monotonic, is their largest magnitude)."""
     n_nl = nl_port.shape[0]
     worst = 0.0
     for s in range(n_nl):
@@ -282,7 +283,7 @@ def _residual(zp_re, zp_im, nl_first, nl_port, nl_j, nl_rhs, v_lin, nl_v):
         g = nl_v[s] - v_lin[s] - zsum
         nl_rhs[2 * s] = -g.real
         nl_rhs[2 * s + 1] = -g.imag
-        worst = max(worst, magnitude(g))
+        worst = max(worst, g.real * g.real + g.imag * g.imag)
     return worst
 
 
@@ -304,18 +305,24 @@ def _newton_matrix(zp_re, zp_im, nl_first, nl_port, nl_jac, a):
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def machine_injections(m):
+    """The machines' Norton currents (and the GENROU rotations) at the states m.x, for
+    solve_network; to be called whenever the machine states change."""
+    gr = m.xs[OFF_GR]
+    mc.genrou_rotations(gr, m.gr_rot)
+    mc.genrou_norton(gr, m.gr_p, m.gr_rot, m.base_mva, m.i_gr)
+    mc.gencls_norton(m.xs[OFF_GC], m.gc_p, m.base_mva, m.i_gc)
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def solve_network(m):
-    """Voltages of the port buses (machines and nonlinear loads) for the states m.x, into m.v.
+    """Voltages of the port buses (machines and nonlinear loads) into m.v, for the machine
+    injections of ``machine_injections`` and the loads' states.
 
     The other buses' voltages follow from the same injections (``all_voltages``); only the
     ports are needed to advance the states. Returns False when the Newton iteration fails.
     """
-    gr = m.xs[OFF_GR]
-    gc = m.xs[OFF_GC]
     mo_x = m.xs[OFF_MO]
-    mc.genrou_rotations(gr, m.gr_rot)
-    mc.genrou_norton(gr, m.gr_p, m.gr_rot, m.base_mva, m.i_gr)
-    mc.gencls_norton(gc, m.gc_p, m.base_mva, m.i_gc)
     zp_re = m.zp_re
     zp_im = m.zp_im
     v = m.v
@@ -344,8 +351,8 @@ def solve_network(m):
         _nonlinear_injections(m.mo_cst, m.mo_slot, m.mo_state, m.zs_slot, m.zs_ctrl, m.zs_s0,
                               m.zs_v0, m.zs_frac, m.zs_vbreak, m.ctrl_fon, mo_x, nl_v, m.nl_j,
                               m.nl_jac)
-        if _residual(zp_re, zp_im, nl_first, nl_port, m.nl_j, m.nl_rhs, v_lin,
-                     nl_v) < m.net_tol_pu:
+        if math.sqrt(_residual(zp_re, zp_im, nl_first, nl_port, m.nl_j, m.nl_rhs, v_lin,
+                               nl_v)) < m.net_tol_pu:
             converged = True
             m.status[ST_NET_ITER_MAX] = max(m.status[ST_NET_ITER_MAX], iteration)
             break
@@ -528,6 +535,19 @@ def _angle_spread(xs):
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def wrap_angle(d):
+    """(d + pi) % 2 pi - pi, an angle difference in [-pi, pi).
+
+    The modulo (a call of fmod with Python's sign rule) is 2 % of an episode; within one
+    step the angle moves far less than pi, where it would return d + pi itself.
+    """
+    u = d + math.pi
+    if 0.0 <= u < 2.0 * math.pi:
+        return u - math.pi
+    return u % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def _fail(m, code):
     m.status[ST_CODE] = code
     return False
@@ -554,6 +574,9 @@ def _reclassify(m):
 @njit(cache=True, _nrt=False, forceinline=True)
 def resolve(m):
     """Network solution at the present states (t+ after an event); False on failure.
+
+    An event leaves the machine states as they were, so their injections are those of the
+    last network solution (``machine_injections``).
 
     With the convergent motor logic the motors' regions are re-classified at the new
     voltages, and the network solved again, until they hold (at most _MAX_RECLASSIFY times).
@@ -596,6 +619,7 @@ def step(m):
         x[i] = m.x_n[i] + h * m.k1[i]
     clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
     _motor_stage_states(m)
+    machine_injections(m)
     if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     derivatives(m)
@@ -609,6 +633,7 @@ def step(m):
                 m.x_n[vm_at + r * am.N_CONT], m.mo_vmag[r, 0], m.mo_vmag[r, 1], h, m.mo_cst[r])
     clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
     _motor_stage_states(m)
+    machine_injections(m)
     if not solve_network(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
@@ -617,9 +642,7 @@ def step(m):
     # post-step: bus frequencies from the angle change, then the motors' discrete logic
     for s in range(m.nl_bus.shape[0]):
         theta = math.atan2(m.v[m.nl_bus[s]].imag, m.v[m.nl_bus[s]].real)
-        d = theta - m.theta_prev[s]
-        d = (d + math.pi) % (2.0 * math.pi) - math.pi
-        m.f_bus[s] = 1.0 + d / (m.omega_b * h)
+        m.f_bus[s] = 1.0 + wrap_angle(theta - m.theta_prev[s]) / (m.omega_b * h)
         m.theta_prev[s] = theta
     changed = False
     for r in range(mo_x.shape[0]):  # their state rows hold x since _motor_stage_states above

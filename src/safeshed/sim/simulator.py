@@ -71,6 +71,7 @@ class Simulator:
         self.case = case
         self.settings = settings
         self.model, self.layout = assemble(case, settings)
+        en.machine_injections(self.model)
         if not en.resolve(self.model):
             raise RuntimeError("the initial network solution failed")
         en.all_voltages(self.model)
