@@ -392,7 +392,7 @@ def acmotor_motor_power(v, cst, state, freq_dev_pu):
 
 
 # ---- continuous states -------------------------------------------------------------------
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, forceinline=True)
 def _part_current_sq(v_mag_pu, cst, region, running, fp, fq):
     """Squared current of one part (motor base), the heating input of its thermal lag."""
     g, b, _, _ = _part_admittance(v_mag_pu, cst, region, running, fp, fq)
