@@ -12,6 +12,7 @@ import argparse
 import resource
 import statistics
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,22 +34,40 @@ def timed(fn, runs: int) -> tuple[float, float]:
     return statistics.median(times), min(times)
 
 
+@dataclass
+class Scenario:
+    """The benchmark's run: bus-4 fault of 0.15 s, motors on, the configured 5-ms step."""
+
+    sim: Simulator
+    fault: Fault
+    per_control: int  # integration steps per 0.1-s control step
+    per_sample: int  # integration steps per 0.02-s observation
+    n_control: int  # control steps of the horizon
+
+    @classmethod
+    def from_project_config(cls) -> Scenario:
+        config = load_config(["config/config.yaml"])
+        settings = parse_settings(config)
+        return cls(Simulator(make_case(config), settings),
+                   Fault(4, 0.15, settings.fault_start_s),
+                   int(round(0.1 / settings.step_s)), int(round(0.02 / settings.step_s)),
+                   int(round(settings.horizon_s / 0.1)))
+
+    def episode(self) -> None:
+        """One episode driven as the environment drives it."""
+        self.sim.reset(self.fault)
+        for _ in range(self.n_control):
+            self.sim.advance(self.per_control, self.per_sample)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=20)
     args = parser.parse_args()
-    config = load_config(["config/config.yaml"])
-    settings = parse_settings(config)
-    sim = Simulator(make_case(config), settings)
-    fault = Fault(4, 0.15, settings.fault_start_s)
-    per_control = int(round(0.1 / settings.step_s))
-    per_sample = int(round(0.02 / settings.step_s))
-    n_control = int(round(settings.horizon_s / 0.1))
-
-    def episode() -> None:
-        sim.reset(fault)
-        for _ in range(n_control):
-            sim.advance(per_control, per_sample)
+    scenario = Scenario.from_project_config()
+    sim, fault = scenario.sim, scenario.fault
+    episode = scenario.episode
+    n_control, per_control = scenario.n_control, scenario.per_control
 
     def trajectory() -> None:
         sim.simulate(fault)

@@ -7,8 +7,9 @@ one minute to the next, more than a small change of the code is worth. Here each
 ``--episodes`` episodes of bench_simulator's scenario (bus-4 fault, environment path) in a
 fresh process per tree, A then B, pinned to one core where ``taskset`` exists, and prints the
 minimum of each and their ratio; the median ratio over the rounds is the comparison. Each
-tree is imported from its own ``src`` with its own ``config/config.yaml``, so build each
-tree's compiled cache first (one run of either benchmark in it).
+tree is imported from its own ``src`` with its own ``config/config.yaml`` (the scenario is
+this checkout's ``bench_simulator.Scenario``), so build each tree's compiled cache first (one
+run of either benchmark in it).
 """
 
 from __future__ import annotations
@@ -21,28 +22,18 @@ import subprocess
 import sys
 from pathlib import Path
 
+# Run in the tree under test, with bench_simulator (this checkout's) importing that tree's
+# safeshed: the scenario is the one bench_simulator times, through the Simulator's interface.
 EPISODES = """
 import sys, time
-from safeshed.case.build import make_case
-from safeshed.config import load_config
-from safeshed.sim.settings import parse_settings
-from safeshed.sim.simulator import Fault, Simulator
-config = load_config(["config/config.yaml"])
-settings = parse_settings(config)
-sim = Simulator(make_case(config), settings)
-fault = Fault(4, 0.15, settings.fault_start_s)
-per_control = int(round(0.1 / settings.step_s))
-per_sample = int(round(0.02 / settings.step_s))
-n_control = int(round(settings.horizon_s / 0.1))
-def episode():
-    sim.reset(fault)
-    for _ in range(n_control):
-        sim.advance(per_control, per_sample)
-episode()
+sys.path.insert(0, sys.argv[2])
+from bench_simulator import Scenario
+scenario = Scenario.from_project_config()
+scenario.episode()
 times = []
 for _ in range(int(sys.argv[1])):
     start = time.perf_counter()
-    episode()
+    scenario.episode()
     times.append(time.perf_counter() - start)
 print(min(times))
 """
@@ -51,7 +42,7 @@ print(min(times))
 def minimum_episode_s(tree: Path, episodes: int) -> float:
     """The shortest of ``episodes`` episodes, in a new process importing ``tree``."""
     env = dict(os.environ, PYTHONPATH=str(tree / "src"))
-    command = [sys.executable, "-c", EPISODES, str(episodes)]
+    command = [sys.executable, "-c", EPISODES, str(episodes), str(Path(__file__).parent)]
     if shutil.which("taskset"):
         command = ["taskset", "-c", str(os.cpu_count() - 1)] + command
     done = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True)
