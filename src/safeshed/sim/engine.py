@@ -536,9 +536,9 @@ def _angle_spread(xs):
 
 @njit(cache=True, _nrt=False, forceinline=True)
 def wrap_angle(d):
-    """(d + pi) % 2 pi - pi, an angle difference in [-pi, pi).
+    """(d + pi) % 2 pi - pi: an angle difference wrapped to [-pi, pi], bit for bit.
 
-    The modulo (a call of fmod with Python's sign rule) is 2 % of an episode; within one
+    The modulo (a call of fmod with Python's sign rule) was 1.5 % of an episode; within one
     step the angle moves far less than pi, where it would return d + pi itself.
     """
     u = d + math.pi
