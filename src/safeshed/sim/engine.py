@@ -599,6 +599,16 @@ def _motor_voltages(m, column):
 
 
 @njit(cache=True, _nrt=False, forceinline=True)
+def _solve_stage(m):
+    """After an explicit stage: hold the limited states in their limits, hand the motors
+    their stage states, and solve the network at the new states; False on failure."""
+    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
+    _motor_stage_states(m)
+    machine_injections(m)
+    return solve_network(m)
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def step(m):
     """Advance states and voltages by one step h; False when the run must stop.
 
@@ -617,10 +627,7 @@ def step(m):
     for i in range(x.shape[0]):
         m.k1[i] = m.dx[i]
         x[i] = m.x_n[i] + h * m.k1[i]
-    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
-    _motor_stage_states(m)
-    machine_injections(m)
-    if not solve_network(m):
+    if not _solve_stage(m):
         return _fail(m, NETWORK_FAILED)
     derivatives(m)
     _motor_voltages(m, 1)
@@ -631,10 +638,7 @@ def step(m):
         if m.mo_cst[r, am.C_CONVERGENT] != 0.0:
             mo_x[r, am.S_VM] = am.measured_voltage_after(
                 m.x_n[vm_at + r * am.N_CONT], m.mo_vmag[r, 0], m.mo_vmag[r, 1], h, m.mo_cst[r])
-    clip_states(m.xs, m.ex_p, m.tg_p, m.g1_p, m.ga_p)
-    _motor_stage_states(m)
-    machine_injections(m)
-    if not solve_network(m):
+    if not _solve_stage(m):
         return _fail(m, NETWORK_FAILED)
     if not _finite(m.x, m.v, m.ports):
         return _fail(m, DIVERGED)

@@ -335,7 +335,7 @@ def genrou_init(p, v0, s0_sys, base_mva):
         alpha = math.atan2(psi0.imag, psi0.real)
         beta = math.atan2(i_t.imag, i_t.real)
         sat0 = scaled_quadratic(psi_mag, p[i, GENROU_SAT_A_PU], p[i, GENROU_SAT_B])
-        g_qd = (xq - xl) / (xd - xl)
+        g_qd = p[i, GENROU_G_QD]
         b = (xq - xpp) * abs(i_t)
         phi = alpha - beta
         delta0 = alpha + math.atan2(b * math.cos(phi), (1.0 + g_qd * sat0) * psi_mag + b * math.sin(phi))
