@@ -18,7 +18,7 @@ import numpy as np
 
 from safeshed.case.build import make_case
 from safeshed.config import load_config
-from safeshed.sim.settings import parse_settings
+from safeshed.sim.settings import SimulationSettings, parse_settings
 from safeshed.sim.simulator import Fault, Simulator
 
 
@@ -39,6 +39,7 @@ class Scenario:
     """The benchmark's run: bus-4 fault of 0.15 s, motors on, the configured 5-ms step."""
 
     sim: Simulator
+    settings: SimulationSettings
     fault: Fault
     per_control: int  # integration steps per 0.1-s control step
     per_sample: int  # integration steps per 0.02-s observation
@@ -48,7 +49,7 @@ class Scenario:
     def from_project_config(cls) -> Scenario:
         config = load_config(["config/config.yaml"])
         settings = parse_settings(config)
-        return cls(Simulator(make_case(config), settings),
+        return cls(Simulator(make_case(config), settings), settings,
                    Fault(4, 0.15, settings.fault_start_s),
                    int(round(0.1 / settings.step_s)), int(round(0.02 / settings.step_s)),
                    int(round(settings.horizon_s / 0.1)))
@@ -65,7 +66,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=20)
     args = parser.parse_args()
     scenario = Scenario.from_project_config()
-    sim, fault = scenario.sim, scenario.fault
+    sim, settings, fault = scenario.sim, scenario.settings, scenario.fault
     episode = scenario.episode
     n_control, per_control = scenario.n_control, scenario.per_control
 
