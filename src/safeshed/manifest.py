@@ -1,10 +1,11 @@
 """The manifest of a run's figures: how they were made (commit, the whole configuration and
-its hash, versions, the script of each figure, the jobs' wall time and memory), written next
-to them."""
+its hash, versions, the processor and the numerical kernels it selected, the script of each
+figure, the jobs' wall time and memory), written next to them."""
 
 from __future__ import annotations
 
 import datetime
+import os
 import hashlib
 import json
 import platform
@@ -12,9 +13,12 @@ import subprocess
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+import threadpoolctl
 
 from safeshed.atomic import write_text
+from safeshed.kernels import PINNED
 
 CODE = ("src", "workflow", "Snakefile", "config", "paper/replication.typ", "pyproject.toml",
         "requirements")
@@ -32,6 +36,33 @@ def _git(*args: str) -> str | None:
                               timeout=30).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def numerical_platform() -> dict:
+    """What besides the code and the package versions decides the last bits of the numbers:
+    the processor, the variables safeshed.kernels pins (as this process found them), NumPy's
+    SIMD targets and the kernels each OpenBLAS chose (README, "Reproducing on another
+    machine")."""
+    import scipy.linalg  # noqa: F401  (loads SciPy's OpenBLAS, the one compiled code calls)
+
+    simd = np.show_config(mode="dicts")["SIMD Extensions"]
+    blas = [{"library": Path(info["filepath"]).name, "api": info["internal_api"],
+             "version": info.get("version"), "kernels": info.get("architecture")}
+            for info in threadpoolctl.threadpool_info() if info["user_api"] == "blas"]
+    return {"cpu": _cpu_model(),
+            "pinned": {name: os.environ.get(name) for name in PINNED},
+            "numpy_simd": simd["baseline"] + simd["found"],
+            "blas": sorted(blas, key=lambda b: b["library"])}
 
 
 def job_times(logs_dir: Path) -> dict:
@@ -73,6 +104,7 @@ def write_manifest(path: Path, config: dict, figures: list[Path], scripts: dict[
                                         ).hexdigest(),
         "python": platform.python_version(),
         "machine": platform.machine(),
+        "numerical_platform": numerical_platform(),
         "packages": versions,
         "figures": [{"file": Path(f).name, "sha256": _sha256(f),
                      "script": scripts[Path(f).stem]} for f in figures],
