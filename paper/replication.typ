@@ -294,8 +294,14 @@ The configuration is `config/config.yaml` (explained in `config/README.md`). Thi
 comes from a run that trained #C.trained_methods.join(", ") with seed#(if C.seeds.len() > 1 [s])
 #C.seeds.map(str).join(", "); a bare `snakemake --cores 2` trains every method and seed of
 `config/config.yaml`. The run's figures are committed in `figures/`, with
-`figures/MANIFEST.json` recording the commit, the whole configuration, the package versions
-and the jobs' times.
+`figures/MANIFEST.json` recording the commit, the whole configuration, the package versions,
+the processor and numerical kernels, and the jobs' times.
+
+Bit for bit, the numbers also depend on the processor. OpenBLAS and NumPy choose kernels for
+it that round differently in the last bit, and training turns such a difference into other
+policies from the same seeds. The workflow therefore pins the kernels that AVX2 processors
+use (README, "Reproducing on another machine"). A run on other kernels should be compared
+with this one over seeds, by the intervals above, not seed by seed.
 
 #pagebreak()
 = Appendix: every setting of this run
