@@ -10,7 +10,7 @@ import sys
 import pytest
 
 from conftest import ROOT
-from safeshed.kernels import NUMPY_AVX512, PINNED, cpu_flags, pin_kernels
+from safeshed.kernels import NUMPY_AVX512, PINNED, cpu_flags, cpu_model, pin_kernels
 
 AVX2 = frozenset({"sse2", "avx", "avx2", "fma"})
 
@@ -38,6 +38,7 @@ def test_reads_the_flags_of_proc_cpuinfo(tmp_path):
     info.write_text("processor\t: 0\nmodel name\t: X\nflags\t\t: fpu sse2 avx2 fma\n\n"
                     "processor\t: 1\nflags\t\t: fpu sse2 avx2 fma\n")
     assert cpu_flags(info) == {"fpu", "sse2", "avx2", "fma"}
+    assert cpu_model(info) == "X"
     assert cpu_flags(tmp_path / "absent") == frozenset()
 
 

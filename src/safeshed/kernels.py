@@ -14,6 +14,7 @@ nothing. A processor without AVX2 and FMA cannot run these kernels and is left a
 from __future__ import annotations
 
 import os
+import platform
 from collections.abc import MutableMapping
 from pathlib import Path
 
@@ -22,18 +23,30 @@ REQUIRED_CPU_FLAGS = frozenset({"avx2", "fma"})
 NUMPY_AVX512 = ("AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL "
                 "AVX512_ICL AVX512_SPR")
 PINNED = {"OPENBLAS_CORETYPE": "Haswell", "NPY_DISABLE_CPU_FEATURES": NUMPY_AVX512}
+CPUINFO = Path("/proc/cpuinfo")
 
 
-def cpu_flags(cpuinfo: Path = Path("/proc/cpuinfo")) -> frozenset[str]:
-    """The processor's feature flags (Linux); empty where they cannot be read."""
+def _cpuinfo_field(name: str, cpuinfo: Path) -> str | None:
+    """The value of field ``name`` for the first processor in ``cpuinfo`` (Linux), if any."""
     try:
         text = cpuinfo.read_text()
     except OSError:
-        return frozenset()
+        return None
     for line in text.splitlines():
-        if line.startswith("flags"):
-            return frozenset(line.split(":", 1)[1].split())
-    return frozenset()
+        key, _, value = line.partition(":")
+        if key.strip() == name:
+            return value.strip()
+    return None
+
+
+def cpu_flags(cpuinfo: Path = CPUINFO) -> frozenset[str]:
+    """The processor's feature flags; empty where they cannot be read."""
+    return frozenset((_cpuinfo_field("flags", cpuinfo) or "").split())
+
+
+def cpu_model(cpuinfo: Path = CPUINFO) -> str:
+    """The processor's model name, or what ``platform`` knows of it."""
+    return _cpuinfo_field("model name", cpuinfo) or platform.processor()
 
 
 def pin_kernels(environ: MutableMapping[str, str] = os.environ,

@@ -18,7 +18,7 @@ import pandas as pd
 import threadpoolctl
 
 from safeshed.atomic import write_text
-from safeshed.kernels import PINNED
+from safeshed.kernels import PINNED, cpu_model
 
 CODE = ("src", "workflow", "Snakefile", "config", "paper/replication.typ", "pyproject.toml",
         "requirements")
@@ -38,16 +38,6 @@ def _git(*args: str) -> str | None:
         return None
 
 
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
-
-
 def numerical_platform() -> dict:
     """What besides the code and the package versions decides the last bits of the numbers:
     the processor, the variables safeshed.kernels pins (as this process found them), NumPy's
@@ -59,7 +49,7 @@ def numerical_platform() -> dict:
     blas = [{"library": Path(info["filepath"]).name, "api": info["internal_api"],
              "version": info.get("version"), "kernels": info.get("architecture")}
             for info in threadpoolctl.threadpool_info() if info["user_api"] == "blas"]
-    return {"cpu": _cpu_model(),
+    return {"cpu": cpu_model(),
             "pinned": {name: os.environ.get(name) for name in PINNED},
             "numpy_simd": simd["baseline"] + simd["found"],
             "blas": sorted(blas, key=lambda b: b["library"])}
