@@ -10,7 +10,8 @@ import sys
 import pytest
 
 from conftest import ROOT
-from safeshed.kernels import NUMPY_AVX512, PINNED, cpu_flags, cpu_model, pin_kernels
+from safeshed.kernels import (NUMPY_AVX512, PINNED, REQUIRED_CPU_FLAGS, cpu_flags, cpu_model,
+                              pin_kernels)
 
 AVX2 = frozenset({"sse2", "avx", "avx2", "fma"})
 
@@ -72,7 +73,7 @@ def probe(**variables: str) -> dict:
     return json.loads(done.stdout)
 
 
-@pytest.mark.skipif(not {"avx2", "fma"} <= cpu_flags() or "avx512f" in cpu_flags(),
+@pytest.mark.skipif(not REQUIRED_CPU_FLAGS <= cpu_flags() or "avx512f" in cpu_flags(),
                     reason="needs an x86-64 processor with AVX2 and FMA and without AVX-512")
 def test_on_an_avx2_processor_the_pin_changes_no_number_and_another_kernel_does():
     own = probe()

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import builtins
 import symtable
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from conftest import ROOT
+
 SCRIPTS = sorted([*ROOT.glob("benchmarks/*.py"), *ROOT.glob("workflow/scripts/*.py"),
                   *ROOT.glob("src/safeshed/**/*.py")])
 # Snakemake defines ``snakemake`` in the namespace of the scripts it runs.
