@@ -62,6 +62,9 @@ simulation:
   # convergence bound at 5 ms) or 'per_step' (PSS/E, GridPACK: contactor and regions once per
   # step, after it); see config/README.md.
   motor_logic: convergent
+  # The A/C motors' contactor on recovery: 'wecc' (reclose ramp only, WECC) or 'gridpack'
+  # (GridPACK's acmotor.cpp: the dropout ramp applies while the voltage rises too).
+  contactor_rule: wecc
   # Static loads: shares of P and Q that are constant current and constant power; the rest
   # is constant impedance (the default: all constant impedance).
   static_load:

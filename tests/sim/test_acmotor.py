@@ -47,11 +47,12 @@ def k(request):
 
 
 def make(overrides=None, base=CASE, p_mw=200.0, q_mvar=73.6, v0_pu=1.0, q0_rule="a",
-         b_restall=False, convergent=False):
+         b_restall=False, convergent=False, contactor_rule="wecc"):
     params = dict(base)
     params.update(overrides or {})
     par = m.pack_acmotor_params(params)
-    return m.init_acmotor(par, p_mw, q_mvar, v0_pu, BASE_MVA, q0_rule, b_restall, convergent)
+    return m.init_acmotor(par, p_mw, q_mvar, v0_pu, BASE_MVA, q0_rule, b_restall, convergent,
+                          contactor_rule)
 
 
 def step(k, cst, state, v_pu, dt_s=H_S, f_bus_pu=1.0):
@@ -406,6 +407,75 @@ def test_convergent_contactor_is_the_one_the_post_step_sets(k):
             assert state[m.S_KCON] == k.contactor_seen(cst, state)
             fractions.add(round(state[m.S_KCON], 3))
     assert len(fractions) > 10  # the contactor went through its ramps, not only 0 and 1
+
+
+# The case's contactor (Vc2off 0.40, Vc1off 0.50, Vc2on 0.55, Vc1on 0.65) along a dip, with
+# the fraction each rule gives after each step (Tv = 0: V_m is the terminal voltage).
+# WECC: docs/models.md 6.7. GridPACK: acmotor.cpp's post-process, computed by hand from it.
+CONTACTOR_PATH = [
+    # V_m, WECC, GridPACK
+    (1.00, 1.0, 1.0),
+    (0.45, 0.5, 0.5),            # falling on the dropout ramp: the rules agree
+    (0.42, 0.2, 0.2),
+    (0.48, 0.2, 0.8),            # rising below Vc1off: GridPACK reconnects on the dropout ramp
+    (0.60, 0.2 + 0.8 * 0.5,      # reclose ramp; WECC recloses the 0.8 tripped at 0.42,
+     1.0 - 0.2 * 0.5),           # GridPACK the 0.2 still tripped at 0.48
+    (0.58, 0.2 + 0.8 * 0.3, 1.0 - 0.2 * 0.7),
+    (0.66, 1.0, 1.0),            # above Vc1on: all closed
+    (0.45, 0.5, 0.5),
+    (0.38, 0.0, 0.0),            # all dropped out
+    (0.60, 0.5, 0.5),            # straight into the reclose ramp: the rules agree
+    (0.70, 1.0, 1.0),
+    (0.52, 1.0, 1.0),            # between Vc1off and Vc2on: nothing trips
+    (0.60, 1.0, 0.5),            # GridPACK still holds the fraction tripped at 0.38
+]
+
+
+@pytest.mark.parametrize("rule", m.CONTACTOR_RULES)
+def test_contactor_rules_along_a_dip(k, rule):
+    cst, state = make({"tv_s": 0.0, "tstall_s": 100.0}, contactor_rule=rule)
+    for v, wecc, gridpack in CONTACTOR_PATH:
+        step(k, cst, state, v)
+        assert state[m.S_KCON] == pytest.approx(wecc if rule == "wecc" else gridpack,
+                                                abs=1e-12), v
+
+
+def test_contactor_rules_agree_on_a_fall_and_a_jump_back(k):
+    """A fall through the dropout ramp to below Vc2off, then straight above Vc1on: every
+    fraction the same bit for bit (the rules differ only on a recovery inside the ramps,
+    and after it)."""
+    runs = {}
+    for rule in m.CONTACTOR_RULES:
+        cst, state = make({"tv_s": 0.0, "tstall_s": 100.0}, contactor_rule=rule)
+        fractions = []
+        for v in [1.0] * 3 + [0.7, 0.55, 0.5, 0.47, 0.44, 0.41, 0.3, 0.2] + [1.0] * 5:
+            step(k, cst, state, v)
+            fractions.append(state[m.S_KCON])
+        runs[rule] = np.array(fractions)
+    assert len(set(np.round(runs["wecc"], 9))) == 5  # 1, 0.7, 0.4, 0.1 and 0: the ramp
+    np.testing.assert_array_equal(runs["wecc"], runs["gridpack"])
+
+
+@pytest.mark.parametrize("rule", m.CONTACTOR_RULES)
+def test_convergent_contactor_is_the_one_the_post_step_sets_under_either_rule(k, rule):
+    cst, state = make({"tstall_s": 100.0}, convergent=True, contactor_rule=rule)
+    for v in [1.0, 0.45, 0.42, 0.48, 0.52, 0.58, 0.66, 0.38, 0.6, 0.7, 0.52, 0.6, 1.0]:
+        for _ in range(3):
+            step(k, cst, state, v)
+            assert state[m.S_KCON] == k.contactor_seen(cst, state)
+
+
+def test_set_contactor_rule_on_rows_and_a_bad_rule():
+    cst, _ = make()
+    rows = np.stack([cst, cst])
+    m.set_contactor_rule(rows, "gridpack")
+    assert (rows[:, m.C_CONTACTOR_GRIDPACK] == 1.0).all()
+    m.set_contactor_rule(rows, "wecc")
+    assert (rows[:, m.C_CONTACTOR_GRIDPACK] == 0.0).all()
+    with pytest.raises(ValueError, match="'contactor_rule'.*'psse'"):
+        m.set_contactor_rule(rows, "psse")
+    with pytest.raises(ValueError, match="'contactor_rule'"):
+        make(contactor_rule="GridPACK")
 
 
 @pytest.mark.parametrize("v0, v1", [(0.0, 0.0), (0.86, 0.86), (0.2, 0.9), (0.9, 0.3)])

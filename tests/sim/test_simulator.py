@@ -278,6 +278,26 @@ def test_convergent_logic_reclassifies_the_motors_at_fault_clearing(case, settin
     assert not any(stale) if motor_logic == "convergent" else all(stale)
 
 
+def test_the_contactor_rule_reaches_the_motors(case, settings):
+    """GridPACK's contactor rule on every motor row; on a bus-4 fault the runs agree bit for
+    bit until the fault clears (the rules agree on a fall), then part: GridPACK's motors
+    reconnect on the dropout ramp as the voltage recovers (docs/models.md 6.7)."""
+    runs = {}
+    for rule in ("wecc", "gridpack"):
+        sim = Simulator(case, settings.with_(contactor_rule=rule))
+        flag = 1.0 if rule == "gridpack" else 0.0
+        assert (sim.model.mo_cst[:, am.C_CONTACTOR_GRIDPACK] == flag).all()
+        runs[rule] = sim.simulate(Fault(4, 0.15), horizon_s=3.0)
+    wecc, gridpack = runs["wecc"], runs["gridpack"]
+    cleared = steps(settings.fault_start_s + 0.15, settings)
+    np.testing.assert_array_equal(wecc.v[:cleared + 1], gridpack.v[:cleared + 1])
+    k_wecc = wecc.motor_state[:, :, am.S_KCON]
+    k_gridpack = gridpack.motor_state[:, :, am.S_KCON]
+    assert k_wecc.min() == 0.0  # the contactors dropped out
+    assert (k_gridpack - k_wecc).max() > 0.3  # GridPACK's reconnected earlier (0.40 here)
+    assert np.abs(wecc.v_of(504) - gridpack.v_of(504)).max() > 0.05
+
+
 def test_an_unknown_motor_logic_is_named(project_config):
     config = project_config.as_dict()
     config["simulation"]["motor_logic"] = "sometimes"

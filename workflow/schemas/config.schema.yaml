@@ -173,7 +173,7 @@ properties:
     type: object
     additionalProperties: false
     required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, motor_logic,
-               static_load, fault, network, loss_of_synchronism]
+               contactor_rule, static_load, fault, network, loss_of_synchronism]
     properties:
       step_s:
         description: >-
@@ -215,6 +215,14 @@ properties:
           5 ms. `per_step`: once per step, after it, as in PSS/E and GridPACK (first-order
           convergence in the step)
         enum: [per_step, convergent]
+      contactor_rule:
+        description: >-
+          the A/C motors' contactor on recovery. `wecc`: only the fraction that dropped out
+          at the lowest voltage recloses, along the reclose ramp Vc2on to Vc1on (the WECC description);
+          `gridpack`: GridPACK's acmotor.cpp, where the dropout ramp applies while the voltage
+          rises too (motors reconnect below Vc1off, before the reclose ramp) and the tripped
+          fraction is not forgotten above Vc1on (docs/models.md 6.7)
+        enum: [wecc, gridpack]
       static_load:
         type: object
         additionalProperties: false

@@ -144,7 +144,8 @@ C_UVTR2 = 44
 C_TTR2 = 45
 C_B_RESTALL = 46    # 1.0: part B has its own stall timer after it restarts
 C_CONVERGENT = 47   # 1.0: the convergent motor logic (integrator.step); 0.0: once per step
-N_CST = 48
+C_CONTACTOR_GRIDPACK = 48  # 1.0: GridPACK's contactor rule; 0.0: WECC's (set_contactor_rule)
+N_CST = 49
 
 # ---- columns of the state array ----------------------------------------------------------
 S_VM = 0            # measured voltage (lag Tv), drives contactor and UV relay
@@ -164,7 +165,7 @@ S_FTH_B = 12
 S_KCON = 13
 S_KUV = 14
 S_FON = 15
-S_VMIN = 16         # contactor memory
+S_VMIN = 16         # contactor memory: V_min (WECC) or the last V_m below Vc1off (GridPACK)
 N_STATE = 17
 
 REGION_I = 0
@@ -174,6 +175,9 @@ REGION_III = 2
 # The timers add h each step; without this guard a delay that is an exact multiple of h
 # would trip one step early or late depending on the rounding of the sum.
 _T_EPS_S = 1e-9
+
+# The contactor rules (simulation.contactor_rule; docs/models.md 6.7).
+CONTACTOR_RULES = ("wecc", "gridpack")
 
 # Search interval and resolution of V_stallbrk (docs/models.md 6.3 item 6).
 _VSTALLBRK_LOW_PU = 0.4
@@ -475,13 +479,17 @@ def _thermal_trip(cst, state):
 
 
 @njit(cache=True, _nrt=False)
-def _contactor_fraction(vm_pu, v_min_pu, cst):
-    """Fraction still connected at measured voltage ``vm_pu`` with the memory ``v_min_pu``.
+def _contactor_fraction(vm_pu, v_mem_pu, k_prev, cst):
+    """Fraction still connected at measured voltage ``vm_pu``, with the memory ``v_mem_pu``
+    and the fraction ``k_prev`` of the last post-step (docs/models.md 6.7).
 
-    The memory fixes the fraction that dropped out; while recovering, only that fraction
-    recloses (along the reclose ramp), instead of following the dropout ramp back.
+    WECC (the default): the memory V_min fixes the fraction that dropped out; while
+    recovering, only that fraction recloses (along the reclose ramp), instead of following
+    the dropout ramp back. GridPACK: ``_contactor_fraction_gridpack``.
     """
-    v_min = min(v_min_pu, vm_pu)
+    if cst[C_CONTACTOR_GRIDPACK] != 0.0:
+        return _contactor_fraction_gridpack(vm_pu, v_mem_pu, k_prev, cst)
+    v_min = min(v_mem_pu, vm_pu)
     if vm_pu >= cst[C_VC1ON]:
         return 1.0
     if vm_pu <= v_min:
@@ -491,9 +499,44 @@ def _contactor_fraction(vm_pu, v_min_pu, cst):
 
 
 @njit(cache=True, _nrt=False)
+def _contactor_fraction_gridpack(vm_pu, v_mem_pu, k_prev, cst):
+    """GridPACK's contactor (``AcmotorLoad::dynamicload_post_process`` in acmotor.cpp,
+    GridOPTICS/GridPACK bea5ce1a), written with a voltage memory M in place of its tripped
+    fraction: M <- V_m while V_m < Vc1off, else M is kept; f_trip = 1 - r_off(M), and
+
+        K = 1                             V_m >= Vc1on
+        K = 1 - f_trip (1 - r_on(V_m))    Vc2on <= V_m < Vc1on
+        K = 1 - f_trip = r_off(V_m)       V_m < Vc2on and V_m < Vc1off
+        K = k_prev                        Vc1off <= V_m < Vc2on (GridPACK: "no change")
+
+    Unlike WECC's, the tripped fraction follows the dropout ramp whenever V_m lies below
+    Vc1off, rising too, so a recovering motor reconnects along the dropout ramp before the
+    reclose ramp starts; and M is not reset above Vc1on, so a later excursion into the
+    reclose band trips the fraction of the last dip again.
+    """
+    v_mem = vm_pu if vm_pu < cst[C_VC1OFF] else v_mem_pu
+    f_trip = 1.0 - _ramp(v_mem, cst[C_VC2OFF], cst[C_VC1OFF])
+    if vm_pu >= cst[C_VC1ON]:
+        return 1.0
+    if vm_pu >= cst[C_VC2ON]:
+        return 1.0 - f_trip * (1.0 - _ramp(vm_pu, cst[C_VC2ON], cst[C_VC1ON]))
+    if vm_pu < cst[C_VC1OFF]:
+        return _ramp(vm_pu, cst[C_VC2OFF], cst[C_VC1OFF])  # = 1 - f_trip, as M = V_m here
+    return k_prev
+
+
+@njit(cache=True, _nrt=False)
+def _contactor_memory(vm_pu, v_mem_pu, cst):
+    """The contactor memory after a post-step at ``vm_pu`` (see ``_contactor_fraction``)."""
+    if cst[C_CONTACTOR_GRIDPACK] != 0.0:
+        return vm_pu if vm_pu < cst[C_VC1OFF] else v_mem_pu
+    return vm_pu if vm_pu >= cst[C_VC1ON] else min(v_mem_pu, vm_pu)
+
+
+@njit(cache=True, _nrt=False)
 def _contactor(vm_pu, cst, state):
-    state[S_KCON] = _contactor_fraction(vm_pu, state[S_VMIN], cst)
-    state[S_VMIN] = vm_pu if vm_pu >= cst[C_VC1ON] else min(state[S_VMIN], vm_pu)
+    state[S_KCON] = _contactor_fraction(vm_pu, state[S_VMIN], state[S_KCON], cst)
+    state[S_VMIN] = _contactor_memory(vm_pu, state[S_VMIN], cst)
 
 
 @njit(cache=True, _nrt=False)
@@ -504,10 +547,11 @@ def contactor_seen(cst, state):
     ``acmotor_post_step`` set at the end of the last step. Convergent: the fraction at
     ``state[S_VM]``, which the engine keeps at the integrator's stage value, so that the
     fraction follows V_m within the step instead of lagging it by one step. The memory
-    V_min can wait for ``acmotor_post_step``: updating it leaves this fraction unchanged.
+    can wait for ``acmotor_post_step``: updating it leaves this fraction unchanged (under
+    either contactor rule).
     """
     if cst[C_CONVERGENT] != 0.0:
-        return _contactor_fraction(state[S_VM], state[S_VMIN], cst)
+        return _contactor_fraction(state[S_VM], state[S_VMIN], state[S_KCON], cst)
     return state[S_KCON]
 
 
@@ -621,9 +665,20 @@ def _find_vstallbrk(p0: float, g_st: float, v_brk: float, v_stall: float, kp2: f
     return hi
 
 
+def set_contactor_rule(cst: np.ndarray, rule: str) -> None:
+    """Select the contactor rule of motor records (``cst`` one record's constants or rows of
+    them): "wecc" (docs/models.md 6.7, the default) or "gridpack" (GridPACK's acmotor.cpp,
+    ``_contactor_fraction_gridpack``). Raises ValueError (``InputError``) for another rule."""
+    if rule not in CONTACTOR_RULES:
+        raise InputError(f"ACMTBLU1: must be one of {', '.join(CONTACTOR_RULES)}",
+                         field="contactor_rule", value=rule)
+    cst[..., C_CONTACTOR_GRIDPACK] = 1.0 if rule == "gridpack" else 0.0
+
+
 def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base_mva: float,
                  q0_rule: str = "a", b_restall: bool = False,
-                 convergent: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                 convergent: bool = False, contactor_rule: str = "wecc"
+                 ) -> tuple[np.ndarray, np.ndarray]:
     """Constants (columns ``C_*``) and initial state (columns ``S_*``) of one motor record.
 
     The motor takes the full P of the load record (``p_mw``); ``q_mvar`` is matched through
@@ -631,7 +686,8 @@ def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base
     "a" (WECC/PowerWorld, CompPF holds at V = 1, default) or "b" (GridPACK, CompPF holds at
     V0). ``b_restall`` gives a restarted part B its own stall timer (off by default, as in
     GridPACK and InterPSS). ``convergent`` selects the convergent motor logic
-    (``C_CONVERGENT``; off: once per step, as in PSS/E). Warns when V0 < V'brk, where P0
+    (``C_CONVERGENT``; off: once per step, as in PSS/E). ``contactor_rule``: "wecc"
+    (default) or "gridpack" (``set_contactor_rule``). Warns when V0 < V'brk, where P0
     and Q0 come from the region-II curve. Raises ValueError for a bad argument.
     """
     par = np.asarray(par, dtype=np.float64)
@@ -696,6 +752,7 @@ def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base
     cst[C_THERMAL_ON] = 1.0 if 0.0 < par[P_TH1T] < par[P_TH2T] else 0.0
     cst[C_B_RESTALL] = 1.0 if b_restall else 0.0
     cst[C_CONVERGENT] = 1.0 if convergent else 0.0
+    set_contactor_rule(cst, contactor_rule)
 
     # C_P0 and C_Q0 are still 0, so _bracket gives the bare K (V - V'brk)^N terms, from the
     # region the voltage lies in.

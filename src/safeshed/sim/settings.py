@@ -18,6 +18,7 @@ class SimulationSettings:
     q0_rule: str
     b_restall: bool
     motor_logic: str
+    contactor_rule: str
     static_p_current: float
     static_p_power: float
     static_q_current: float
@@ -65,6 +66,7 @@ def parse_settings(sim: dict) -> SimulationSettings:
         q0_rule=sim["q0_rule"],
         b_restall=sim["b_restall"],
         motor_logic=sim["motor_logic"],
+        contactor_rule=sim["contactor_rule"],
         static_p_current=float(load["p_current"]),
         static_p_power=float(load["p_power"]),
         static_q_current=float(load["q_current"]),
