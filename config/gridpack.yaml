@@ -1,0 +1,43 @@
+# The GridPACK case (issue 23): GridPACK's public 39-bus data and GridPACK's simulation
+# choices, as a second case beside the default one.
+#   snakemake --cores 2 --configfile config/gridpack.yaml
+#   safeshed simulate --config config/gridpack.yaml ...
+# Keys here override config/config.yaml key by key (lists replace lists); the data and every
+# transcription choice: config/case/gridpack39/README.md.
+
+# Its own outputs, so that the two cases never share a file (case artifact, training runs,
+# figures, paper).
+results_dir: results/gridpack
+logs_dir: results/gridpack/logs
+figures_dir: results/gridpack/figures
+paper_pdf: results/gridpack/paper/replication.pdf
+paper_data_dir: results/gridpack/paper/data
+
+case:
+  name: gridpack39_fidvr
+  tables_dir: config/case/gridpack39
+  # The tables already hold the load-centre buses 504, 507, 508, 518, their transformers and
+  # their single load records (as GridPACK's raw file does): no bus to add.
+  load_centre:
+    buses: []
+  # GridPACK's ACMTBLU1 takes acload_perc = 0.43 of its load record's P (acmotor.cpp), and
+  # the record is the whole bus load here; its Q comes from CompPF, the rest of the bus is a
+  # constant admittance (dsf_components.cpp), as the build's motor record and Y_comp do.
+  motor_share: 0.43
+
+simulation:
+  # ACMTBLU1's Q0 from CompPF at the power-flow voltage (acmotor.cpp's init).
+  q0_rule: b
+  # The motors' discrete logic once per step, after it (acmotor.cpp's post-process).
+  motor_logic: per_step
+  # GridPACK's contactor: the dropout ramp applies while the voltage rises too.
+  contactor_rule: gridpack
+  # Pm divided by speed, as GridPACK's machine models (the default, said here on purpose).
+  swing_equation: power
+  # A part B that restarts does not stall again: GridPACK's stall timer runs only while part
+  # A runs (the default, said here on purpose).
+  b_restall: false
+  # GridPACK's full-Y bus fault (dsf_components.cpp, mode onFY) adds -j1e9 pu to the faulted
+  # bus's diagonal at commit bea5ce1a: a fault reactance of 1e-9 pu.
+  fault:
+    x_pu: 1.0e-9
