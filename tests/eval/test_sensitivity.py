@@ -17,6 +17,7 @@ from safeshed.eval.sensitivity import (
     variant_of,
 )
 from safeshed.rl.env import env_from_config
+from safeshed.sim import acmotor as am
 from safeshed.sim.simulator import Simulator
 from safeshed.studies.stability import critical_clearing_time
 
@@ -75,6 +76,23 @@ def test_generator_31_records_restored(project_config):
     assert exciter["params"]["ka"] == 6.2 and exciter["params"]["kf"] == 0.057
     assert governor["model"] == "TGOV1" and governor["params"]["vmax_pu"] == 15.0
     assert len(restored["exciters"]) == len(default["exciters"]) + 1
+
+
+def test_gridpack_s_motor_sizing_and_contactor_reach_the_model(project_config):
+    """motor_share_0.172: a motor of 0.43 of record '2' (40 % of the bus), the bus's load
+    unchanged; contactor_gridpack: GridPACK's rule on every motor row."""
+    sized = make_case(variant_config(project_config, variant_of("motor_share_0.172"))).network
+    default = make_case(project_config).network
+    for bus in (504, 507, 518):
+        at, at_default = sized.bus[sized.load_bus] == bus, default.bus[default.load_bus] == bus
+        motor = at & (sized.load_kind == "motor")
+        record_2 = default.load_p_mw[at_default & (default.load_kind == "motor")].sum()
+        assert sized.load_p_mw[motor].sum() == pytest.approx(0.43 * record_2, rel=1e-12)
+        assert sized.load_p_mw[at].sum() == pytest.approx(default.load_p_mw[at_default].sum(),
+                                                          rel=1e-12)
+    config = variant_config(project_config, variant_of("contactor_gridpack"))
+    sim = Simulator(make_case(config), config.simulation)
+    assert (sim.model.mo_cst[:, am.C_CONTACTOR_GRIDPACK] == 1.0).all()
 
 
 def test_every_variant_is_a_valid_configuration(project_config):

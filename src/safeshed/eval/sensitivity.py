@@ -28,10 +28,17 @@ The variants, one choice at a time against the configuration they are merged ove
 - ``swing_torque``: the machines' swing equation in ANDES's torque form instead of the power
   form of PSS/E and GridPACK.
 - ``motor_share_0.43``: GridPACK's default A/C motor share instead of the authors' 0.40.
+- ``motor_share_0.172``: GridPACK's motor sizing on this case's records: GridPACK's ACMTBLU1
+  takes ``acload_perc`` = 0.43 of the record it sits on (acmotor.cpp), here record '2', 40 %
+  of the bus, so a motor of 0.43 x 0.40 = 17.2 % of the bus's P; the rest of the bus is
+  constant impedance, as GridPACK's static remainder (config/case/gridpack39/README.md).
 - ``motor_logic_per_step``: the A/C motors' discrete logic once per step, after it (PSS/E,
   GridPACK), instead of within the step.
 - ``q0_rule_b``: the motors' reactive base at the power-flow voltage (GridPACK) instead of
   CompPF held at 1 pu.
+- ``contactor_gridpack``: GridPACK's contactor rule on recovery (its dropout ramp applies
+  while the voltage rises too, reconnecting motors before the reclose ramp) instead of the
+  WECC description's (``simulation.contactor_rule``, docs/models.md 6.7).
 - ``fault_x_*``: the fault's reactance. The default 1e-6 pu is bolted. GridPACK's full-Y
   dynamic simulation (dsf_components.cpp, mode ``onFY``) adds -j1e5 pu to the faulted bus's
   diagonal, a fault reactance of 1e-5 pu, up to commit 83617924 (2023-03-08), and -j1e9 pu
@@ -92,10 +99,15 @@ VARIANTS: tuple[Variant, ...] = (
             {"simulation": {"swing_equation": "torque"}}),
     Variant("motor_share_0.43", "A/C motor share 0.43 (GridPACK's default)",
             {"case": {"motor_share": 0.43}}),
+    Variant("motor_share_0.172",
+            "A/C motor of 0.43 of record '2': 17.2 % of the bus (GridPACK's sizing)",
+            {"case": {"motor_share": 0.172}}),
     Variant("motor_logic_per_step", "motor logic once per step (PSS/E, GridPACK)",
             {"simulation": {"motor_logic": "per_step"}}),
     Variant("q0_rule_b", "motor reactive base: q0 rule b (GridPACK)",
             {"simulation": {"q0_rule": "b"}}),
+    Variant("contactor_gridpack", "motor contactor: GridPACK's rule on recovery",
+            {"simulation": {"contactor_rule": "gridpack"}}),
     _fault_x(1e-9, "GridPACK onFY since commit 83617924"),
     _fault_x(1e-5, "GridPACK onFY up to commit 83617924"),
     _fault_x(1e-3, "sweep above GridPACK's"),
