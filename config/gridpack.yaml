@@ -41,3 +41,12 @@ simulation:
   # bus's diagonal at commit bea5ce1a: a fault reactance of 1e-9 pu.
   fault:
     x_pu: 1.0e-9
+
+# The sensitivity study's variants that change something in this case: the motor share,
+# motor logic, reactive base, contactor and 1e-9-pu fault variants are this case's own
+# settings already; motor_share_0.172 is GridPACK's sizing of the default case's record '2'
+# (this case's single records are sized so by motor_share 0.43); and these tables have no
+# commented-out records for gen31_restored.
+sensitivity:
+  variants: [default, swing_torque, fault_x_1e-5, fault_x_0.001, fault_x_0.01, fault_x_0.02,
+             fault_x_0.05, fault_x_0.1, static_zp, static_zip, control_step_0.05]

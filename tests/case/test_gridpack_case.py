@@ -59,6 +59,30 @@ def test_the_overlay_selects_the_case_and_gridpack_s_choices(config, project_con
         assert not default[key].startswith("results/gridpack"), key
 
 
+def test_each_sensitivity_variant_of_the_case_changes_it(config):
+    """The overlay's variants all change the checked configuration (none repeats one of
+    this case's own GridPACK choices); every other variant is a no-op here, needs records
+    these tables lack (gen31_restored), or sizes the default case's record '2'
+    (motor_share_0.172: GridPACK's sizing where a bus has three records; here the single
+    record is sized so already)."""
+    from safeshed.eval.sensitivity import VARIANTS, variant_config, variant_of
+
+    chosen = config.sensitivity.variants
+    assert chosen[0] == "default"
+    for name in chosen[1:]:
+        assert variant_config(config, variant_of(name)).as_dict() != config.as_dict(), name
+    for variant in VARIANTS:
+        if variant.name in chosen:
+            continue
+        if variant.name == "gen31_restored":
+            assert not list(config.case.tables_dir.glob("*_commented_out.*"))
+            continue
+        if variant.name == "motor_share_0.172":
+            assert config.case.motor_share == 0.43
+            continue
+        assert variant_config(config, variant).as_dict() == config.as_dict(), variant.name
+
+
 def test_the_tables_hold_the_network_of_the_source_file(net):
     assert net.n_bus == 43 and len(net.gen_bus) == 10
     assert net.branch_is_transformer.sum() == 16 and (~net.branch_is_transformer).sum() == 34
