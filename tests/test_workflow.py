@@ -12,7 +12,16 @@ from conftest import ROOT
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 
-@pytest.mark.parametrize("extra", [[], ["--configfile", "config/smoke.yaml"]])
+# The GridPACK case's dynamic tables (GENSAL, EXDC1, WSIEG1) come from the models' branch.
+GRIDPACK_DYNAMICS = all((ROOT / "config" / "case" / "gridpack39" / name).is_file()
+                        for name in ("machines.csv", "exciters.csv", "governors.yaml"))
+
+
+@pytest.mark.parametrize("extra", [
+    [], ["--configfile", "config/smoke.yaml"],
+    pytest.param(["--configfile", "config/gridpack.yaml"], marks=pytest.mark.skipif(
+        not GRIDPACK_DYNAMICS, reason="config/case/gridpack39 lacks its dynamic tables")),
+])
 def test_dry_run(extra):
     result = subprocess.run([*SNAKEMAKE, "--cores", "2", "-n", "--quiet", *extra],
                             capture_output=True, text=True, cwd=ROOT)

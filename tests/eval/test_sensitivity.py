@@ -12,6 +12,7 @@ from safeshed.eval.metrics import envelope_margin_pu
 from safeshed.eval.sensitivity import (
     VARIANTS,
     Variant,
+    restores_commented_out,
     sensitivity_table,
     variant_config,
     variant_of,
@@ -93,6 +94,12 @@ def test_gridpack_s_motor_sizing_and_contactor_reach_the_model(project_config):
     config = variant_config(project_config, variant_of("contactor_gridpack"))
     sim = Simulator(make_case(config), config.simulation)
     assert (sim.model.mo_cst[:, am.C_CONTACTOR_GRIDPACK] == 1.0).all()
+
+
+def test_only_gen31_restored_reads_the_commented_out_records():
+    names = tuple(v.name for v in VARIANTS)
+    assert restores_commented_out(names) and restores_commented_out(("gen31_restored",))
+    assert not restores_commented_out(tuple(n for n in names if n != "gen31_restored"))
 
 
 def test_every_variant_is_a_valid_configuration(project_config):

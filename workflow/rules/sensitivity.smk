@@ -3,12 +3,17 @@
 # motor share and generator 31's records change it), so the rule reads the tables, not the
 # case artifact.
 
+from safeshed.eval.sensitivity import restores_commented_out
+
 SENSITIVITY = f"{RESULTS}/sensitivity/sensitivity.csv"
+# generator 31's commented-out records, when the case or a variant (gen31_restored) adds them
+SENSITIVITY_RESTORES = (config["case"]["restore_commented_out"]
+                        or restores_commented_out(CONFIG.sensitivity.variants))
 
 
 rule sensitivity:
     input:
-        tables=CASE_TABLES + COMMENTED_OUT_TABLES,
+        tables=CASE_TABLES + (COMMENTED_OUT_TABLES if SENSITIVITY_RESTORES else []),
     output:
         table=SENSITIVITY,
     params:

@@ -156,6 +156,14 @@ def variant_of(name: str) -> Variant:
     return next(v for v in VARIANTS if v.name == name)
 
 
+def restores_commented_out(names: tuple[str, ...]) -> bool:
+    """Whether a variant of ``names`` adds the records the case file comments out
+    (``case.restore_commented_out``), so that the study reads those tables too (the
+    workflow's sensitivity rule; a case without them lists variants without such one)."""
+    return any(variant_of(name).override.get("case", {}).get("restore_commented_out", False)
+               for name in names)
+
+
 def variant_config(config: Config, variant: Variant) -> Config:
     """``config`` with the variant's keys on top, checked as any configuration is; an error
     names the variant as the layer of a bad key."""
