@@ -1,4 +1,5 @@
 # safeshed: the whole replication, from case data to the paper. `snakemake --cores 2`.
+from safeshed.case.spec import check_fault_buses
 from safeshed.config import check_workflow_config
 
 
@@ -10,7 +11,11 @@ report: "workflow/report/workflow.rst"
 
 # The schema (no unknown keys), finite numbers and the rules between keys, in one place for
 # the workflow and the command line; an error names the file (or --config) of the bad value.
-CONFIG = check_workflow_config(config, ["config/config.yaml", *workflow.overwrite_configfiles])
+# The files are read again (YAML 1.2, a key given twice is an error) and `config` replaced by
+# what was checked.
+CONFIG = check_workflow_config(config, ["config/config.yaml", *workflow.overwrite_configfiles],
+                               dict(workflow.config_settings.config))
+check_fault_buses(CONFIG)
 
 RESULTS = config["results_dir"]
 LOGS = config["logs_dir"]

@@ -76,10 +76,13 @@ def test_step_convergence_takes_the_motor_logic():
 
 
 def test_step_convergence_bad_step_is_a_clear_error():
-    result = run("step-convergence", "--no-motors", "--horizon", "1.1", "--steps", "0.003",
-                 "--reference", "0.002")
+    result = run("step-convergence", "--no-motors", "--horizon", "1.1", "--duration", "0.05",
+                 "--steps", "0.003", "--reference", "0.002")
     assert result.returncode == 2
-    assert "field 'steps_s', value 0.003: must be a whole multiple" in result.stderr
+    # the flag, not a key of the configuration; nothing printed before the error
+    assert result.stderr == ("safeshed: error: argument --steps, value 0.003: must be a whole "
+                             "multiple of the reference step 0.002 s\n")
+    assert result.stdout == ""
 
 
 def _rejects(tmp_path, args, pattern, cwd=ROOT):
@@ -141,7 +144,7 @@ def test_simulate_rejects_typos_in_an_override_file(tmp_path):
     (["simulate", "--config", "{tmp}/c.yaml", "--out", "{tmp}/c.yaml"],
      r"argument --out, .* is also the file of --config"),
     (["build-case", "--out", "{out}/c.npz", "--bus-report", "{tmp}/file/b.csv", "--gen-report",
-      "{out}/g.csv"], r"argument --bus-report, .*file is not a writable folder"),
+      "{out}/g.csv"], r"argument --bus-report, .*cannot be written: Not a directory \(.*file\)"),
     (["cct", "--max", "0"],
      r"argument --max, value 0\.0: must be a finite number in \[0\.005, 9\]"),
     (["cct", "--max", "nan"], r"argument --max, value nan"),

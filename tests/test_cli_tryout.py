@@ -318,3 +318,26 @@ def test_an_output_that_is_an_input_is_refused(tmp_path):
                  "--fault-bus", "4", "--duration", "0.15", "--out", str(config))
     assert_one_line_error(result, [str(config), "is also the file of --config"])
     assert config.read_text() == "seeds: [0]\n"
+
+
+def test_train_into_the_folder_of_another_training_is_refused(trained, tiny, tmp_path):
+    """Another method or seed would overwrite the policy, log and parameters there."""
+    out, _ = trained
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    for argv in (["--method", "ars", "--seed", "0"], ["--method", "sars", "--seed", "1"]):
+        result = run("train", "--config", CONFIG, "--config", str(tiny[0]), *argv,
+                     "--out", str(out))
+        assert_one_line_error(result, [str(out), "holds another training (method 'sars', "
+                                                 "seed 0", "--replace"])
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    # asked to replace it, the folder then holds the new training only
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for name, data in before.items():
+        (copy / name).write_bytes(data)
+    result = run("train", "--config", CONFIG, "--config", str(tiny[0]), "--method", "ars",
+                 "--seed", "0", "--out", str(copy), "--replace")
+    assert result.returncode == 0, result.stderr
+    params = json.loads((copy / "params.json").read_text())
+    assert (params["method"], params["seed"]) == ("ars", 0)
+    assert "1/2" in result.stderr  # trained from the start, not resumed from the other's

@@ -203,11 +203,9 @@ def test_a_later_file_replacing_a_list_takes_its_origin(tmp_path):
 
 
 def test_workflow_check_names_snakemake_config_for_a_command_line_value(project_config):
-    config = project_config.as_dict()
-    config["reward"]["c1"] = -5.0
     with pytest.raises(InputError, match=r"^snakemake --config, field 'reward\.c1', value -5\.0"):
-        cfg.check_workflow_config(config, [DEFAULT])
-    cfg.check_workflow_config(project_config.as_dict(), [DEFAULT])
+        cfg.check_workflow_config({}, [DEFAULT], {"reward": {"c1": -5.0}})
+    cfg.check_workflow_config({}, [DEFAULT], {})
 
 
 def test_sections_of_a_rule_are_checked_alone(project_config):

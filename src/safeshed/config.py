@@ -247,6 +247,13 @@ class Config:
         with self.located():
             return dataclasses.replace(_typed(data, self.source), origins=self.origins)
 
+    def check_fault(self, duration_s: float, flag: str) -> None:
+        """A fault of ``duration_s`` (set by ``flag``) runs long enough to be judged: the
+        rule between the horizon and the configured faults (check_horizon), for this one."""
+        with self.located():
+            check_horizon(self.as_dict(), lambda f: _origin(dict(self.origins), f, self.source),
+                          (duration_s, flag))
+
     def locate(self, exc: InputError) -> InputError:
         """An error of code that took this configuration, naming the layer of its key
         instead of ``source``."""
@@ -264,11 +271,12 @@ class Config:
             raise self.locate(exc) from None
 
 
-def read_config(paths: Sequence[str | Path] | None = None, arguments: Sequence[Layer] = ()
-                ) -> Config:
+def read_config(paths: Sequence[str | Path] | None = None, arguments: Sequence[Layer] = (),
+                configured_faults: bool = True) -> Config:
     """The checked configuration of ``paths`` (default: the project's config/config.yaml)
     with the ``arguments`` layers (command-line settings, named by their flags) on top.
-    A relative ``case.tables_dir`` is taken from the project folder."""
+    A relative ``case.tables_dir`` is taken from the project folder. ``configured_faults``:
+    see ``check``."""
     if not paths:
         paths = [default_config()]
     layers = [*read_layers(paths), *arguments]
@@ -279,23 +287,45 @@ def read_config(paths: Sequence[str | Path] | None = None, arguments: Sequence[L
         project = find_project()
         if not tables.is_absolute() and project is not None and project != Path.cwd().resolve():
             case["tables_dir"] = str(project / tables)
-    return check(data, origins, " + ".join(name for name, _ in layers))
+    return check(data, origins, " + ".join(name for name, _ in layers), configured_faults)
 
 
-def check_workflow_config(config: dict, files: Sequence[str | Path]) -> Config:
-    """``check`` for the Snakefile: ``config`` is Snakemake's merge of ``files``; a value that
-    differs from the files' came from ``snakemake --config``."""
-    data, origins = merge_layers(read_layers([f for f in files if Path(f).is_file()]))
-    _mark_changes(config, data, origins, "snakemake --config", ())
-    return check(config, origins, " + ".join(map(str, files)))
+def check_workflow_config(config: dict, files: Sequence[str | Path],
+                          overrides: Mapping | None = None) -> Config:
+    """``check`` for the Snakefile, which then runs on what was checked: ``config`` (Snakemake's
+    merge of ``files`` and of ``snakemake --config``'s ``overrides``) is replaced in place.
+
+    Snakemake reads the files as YAML 1.1 (``1e-5`` a string, a key given twice silently the
+    last), and a ``--config`` value nested or in a list as strings (``seeds=[0,1]`` is
+    ``['0', '1']``): the files are read again here as the command line reads them, and each
+    string of ``overrides`` that YAML 1.2 reads as a number or a boolean is that."""
+    layers = read_layers([f for f in files if Path(f).is_file()])
+    if overrides:
+        layers.append(("snakemake --config", _scalars(dict(overrides))))
+    data, origins = merge_layers(layers)
+    checked = check(data, origins, " + ".join(name for name, _ in layers))
+    config.clear()
+    config.update(checked.as_dict())
+    return checked
 
 
-def _mark_changes(config: Any, files: Any, origins: dict, name: str, path: tuple) -> None:
-    if isinstance(config, dict) and isinstance(files, dict):
-        for key, value in config.items():
-            _mark_changes(value, files.get(key), origins, name, (*path, str(key)))
-    elif config != files:
-        _mark(config, origins, name, path)
+def _scalars(value: Any) -> Any:
+    """``value`` with each string that YAML 1.2 reads as a number or a boolean replaced by it."""
+    if isinstance(value, dict):
+        return {key: _scalars(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_scalars(item) for item in value]
+    if isinstance(value, str):
+        from ruamel.yaml import YAML
+        from ruamel.yaml.error import YAMLError
+
+        try:
+            parsed = YAML(typ="safe", pure=True).load(value)
+        except (YAMLError, ValueError):
+            return value
+        if isinstance(parsed, bool | int | float):
+            return parsed
+    return value
 
 
 def config_from_sections(sections: Mapping, source: str = WORKFLOW) -> Config:
@@ -304,10 +334,14 @@ def config_from_sections(sections: Mapping, source: str = WORKFLOW) -> Config:
     return check(json.loads(json.dumps(dict(sections))), {}, source)
 
 
-def check(data: dict, origins: Mapping[tuple[str, ...], str], source: str) -> Config:
-    """The Config of ``data``, every key checked; errors name the key's layer in ``origins``."""
+def check(data: dict, origins: Mapping[tuple[str, ...], str], source: str,
+          configured_faults: bool = True) -> Config:
+    """The Config of ``data``, every key checked; errors name the key's layer in ``origins``.
+    ``configured_faults`` False: the run's faults are not the configured ones (a command of
+    its own fault checks it with Config.check_fault), whose horizon rule is left out."""
     try:
-        config = _check(data, source, lambda field: _origin(origins, field, source))
+        config = _check(data, source, lambda field: _origin(origins, field, source),
+                        configured_faults)
     except InputError as exc:
         if exc.file is not None:
             raise
@@ -315,7 +349,7 @@ def check(data: dict, origins: Mapping[tuple[str, ...], str], source: str) -> Co
     return dataclasses.replace(config, origins=tuple(origins.items()))
 
 
-def _check(data: dict, source: str, origin_of) -> Config:
+def _check(data: dict, source: str, origin_of, configured_faults: bool = True) -> Config:
     if not isinstance(data, dict):
         raise InputError("a configuration must be a mapping of keys")
     _check_finite(data, "")
@@ -323,7 +357,7 @@ def _check(data: dict, source: str, origin_of) -> Config:
     # a script's rule hands it only some sections: require those
     present = {**full, "required": [k for k in full.get("required", ()) if k in data]}
     _check_schema(data, present)
-    _check_cross_keys(data, origin_of)
+    _check_cross_keys(data, origin_of, configured_faults)
     return _typed(data, source)
 
 
@@ -389,7 +423,7 @@ def _bounds(node: dict) -> str:
     return f"must be {'<=' if high[0] == ']' else '<'} {high[1]}"
 
 
-def _check_cross_keys(data: dict, origin_of) -> None:
+def _check_cross_keys(data: dict, origin_of, configured_faults: bool = True) -> None:
     """The rules between keys that the schema cannot say. The error names the file of the
     key it is about, and its message the file of the other key."""
     methods, trained = data.get("methods"), data.get("trained_methods")
@@ -444,6 +478,50 @@ def _check_cross_keys(data: dict, origin_of) -> None:
                          f"{simulation['horizon_s']} s, set in "
                          f"{origin_of('simulation.horizon_s')})", field="simulation.fault.start_s",
                          value=simulation["fault"]["start_s"])
+    if simulation is not None and configured_faults:
+        check_horizon(data, origin_of, longest_fault(data))
+
+
+def longest_fault(data: Mapping) -> tuple[float, str] | None:
+    """The longest fault duration of the run's faults (s) and its key; None without any."""
+    durations = []
+    faults = data.get("faults") or {}
+    for part in ("training", "grid"):
+        for k, d in enumerate((faults.get(part) or {}).get("durations_s", ())):
+            durations.append((d, f"faults.{part}.durations_s[{k}]"))
+    for key in ("faults.evaluation", "no_control_faults"):
+        entries = faults.get("evaluation") if key == "faults.evaluation" else data.get(key)
+        for k, entry in enumerate(entries or ()):
+            durations.append((entry["duration_s"], f"{key}[{k}].duration_s"))
+    return max(durations, key=lambda d: d[0], default=None)
+
+
+def check_horizon(data: Mapping, origin_of, longest: tuple[float, str] | None) -> None:
+    """The run outlasts what is judged after the clearing of its longest fault (``longest``:
+    its duration and key, or flag): a sample in the last window of the envelope, and the
+    reward's instability check; a shorter run would judge a window it never simulated."""
+    simulation = data["simulation"]
+    ends = []
+    if data.get("envelope") is not None:
+        ends.append((data["envelope"]["after_clearing_s"][-1], "envelope.after_clearing_s"))
+    if data.get("reward") is not None:
+        ends.append((data["reward"]["unstable_after_clearing_s"],
+                     "reward.unstable_after_clearing_s"))
+    if longest is None or not ends:
+        return
+    (duration_s, fault_key), (after_s, after_key) = longest, max(ends, key=lambda e: e[0])
+    start_s, horizon_s = simulation["fault"]["start_s"], simulation["horizon_s"]
+
+    def where(key: str) -> str:
+        return key if key.startswith("--") else f"{key}, set in {origin_of(key)}"
+
+    if horizon_s <= start_s + duration_s + after_s:
+        raise InputError(
+            f"must exceed the fault start {start_s:g} s + the longest fault {duration_s:g} s "
+            f"({where(fault_key)}) + {after_s:g} s ({where(after_key)}) = "
+            f"{start_s + duration_s + after_s:g} s, else what is judged there is never "
+            f"simulated; lengthen it or shorten the others",
+            field="simulation.horizon_s", value=horizon_s)
 
 
 def _typed(data: dict, source: str) -> Config:

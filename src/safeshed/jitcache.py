@@ -68,6 +68,12 @@ def configure(package_dir: Path = PACKAGE_DIR) -> Path:
     return current
 
 
+def is_warm() -> bool:
+    """Whether Numba's cache of this source holds compiled code (an index file): if not, the
+    first simulation compiles the simulator."""
+    return any(Path(numba.config.CACHE_DIR).rglob("*.nbi"))
+
+
 def _writable(folder: Path) -> bool:
     """Whether files can be made in ``folder`` (made if missing), found by making one: a
     folder that exists may belong to another user (a shared install built by its owner)."""

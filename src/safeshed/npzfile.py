@@ -7,6 +7,7 @@ each names its own ``format`` in the JSON document so that one kind is never rea
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,8 @@ def load_npz(path: str | Path, what: str, fmt: str, keys: tuple[str, ...] = (),
     if not path.is_file():
         raise InputError(f"{what} not found", file=path)
     hint = f"; {fix}" if fix else ""
+    if not zipfile.is_zipfile(path):  # a text file, or another binary: numpy's word is pickle
+        raise InputError(f"not a {what} (.npz){hint}", file=path)
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {key: data[key] for key in data.files}

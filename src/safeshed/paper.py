@@ -17,9 +17,9 @@ import json
 from pathlib import Path
 
 import typst
-import yaml
 
 from safeshed.atomic import atomic_path, write_text
+from safeshed.case.tables import read_yaml
 from safeshed.errors import InputError
 from safeshed.eval.summary import VERDICT_THRESHOLD
 from safeshed.export.peer import PEER_CHECK
@@ -54,7 +54,7 @@ def _copy(source: Path, target: Path) -> None:
 
 def release(citation: Path) -> dict:
     """The authors, version and release date of CITATION.cff (the paper's)."""
-    document = yaml.safe_load(Path(citation).read_text(encoding="utf-8"))
+    document = read_yaml(Path(citation))
     authors = [a.get("name") or f"{a['given-names']} {a['family-names']}"
                for a in document["authors"]]
     return {"authors": authors, "version": str(document["version"]),

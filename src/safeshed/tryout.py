@@ -14,7 +14,10 @@ which the command line reports on one line with exit status 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,9 +29,8 @@ from safeshed.errors import InputError
 PLOT_FORMATS = ("png", "pdf")
 
 
-def add_commands(commands: argparse._SubParsersAction) -> None:
+def add_commands(commands: argparse._SubParsersAction, config_help: str) -> None:
     """Register ``evaluate`` and ``train`` on the subcommands of the ``safeshed`` parser."""
-    config_help = "configuration YAML (default config/config.yaml; repeat to override)"
     ev = commands.add_parser(
         "evaluate", help="run a trained policy or a baseline on one fault",
         description="Run a trained policy (--policy) or a baseline (--controller) on a fault; "
@@ -55,6 +57,9 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     tr.add_argument("--seed", required=True, help="integer >= 0")
     tr.add_argument("--jobs", default="1", help="parallel rollout workers (default 1)")
     tr.add_argument("--out", required=True, help="output folder")
+    tr.add_argument("--replace", action="store_true",
+                    help="replace the training of another method, seed or configuration that "
+                         "--out holds (without it, that is an error)")
     tr.add_argument("--feasibility", help="feasibility table (the workflow's "
                                           "results/feasibility/feasibility.csv), for a method "
                                           "with tasks: feasible")
@@ -63,10 +68,8 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
 
 # -- argument checks ---------------------------------------------------------------------------
 def _integer(text: str, option: str, low: int) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = None
+    # digits only: int() would also take '1_0', ' 1' and other scripts' digits
+    value = int(text) if re.fullmatch(r"-?[0-9]+", text) else None
     if value is None or value < low:
         raise InputError(f"must be an integer >= {low}", field=option, value=text)
     return value
@@ -108,9 +111,9 @@ def _check_evaluate_args(args: argparse.Namespace) -> None:
         raise InputError("policy file not found", field="--policy", value=args.policy)
     from safeshed.cli import check_outputs
 
+    check_outputs(args, {"plot": PLOT_FORMATS, "out": ("csv",)}, plot=args.plot, out=args.out)
     args.plot = None if args.plot is None else Path(args.plot)
     args.out = None if args.out is None else Path(args.out)
-    check_outputs(args, {"plot": PLOT_FORMATS, "out": ("csv",)}, plot=args.plot, out=args.out)
 
 
 def _fault_task(args: argparse.Namespace, case, settings):
@@ -118,20 +121,16 @@ def _fault_task(args: argparse.Namespace, case, settings):
     from safeshed.rl.env import Task
 
     buses = sorted(int(b) for b in case.network.bus)
-    try:
-        bus = int(args.fault_bus)
-    except ValueError:
-        bus = None
+    bus = int(args.fault_bus) if re.fullmatch(r"[0-9]+", args.fault_bus) else None
     if bus not in buses:
         raise InputError(f"is not a bus of the case; buses: {buses}", field="--fault-bus",
                          value=args.fault_bus)
     latest_s = settings.horizon_s - settings.fault_start_s
     allowed = (f"must be a number of seconds >= 0 and < {latest_s:g} (the horizon after the "
                f"fault start), a whole number of {settings.step_s:g}-s steps")
-    try:
-        duration_s = float(args.duration)
-    except ValueError:
-        duration_s = math.nan
+    from safeshed.cli import parse_float
+
+    duration_s = parse_float(args.duration)
     if not (math.isfinite(duration_s) and 0.0 <= duration_s < latest_s):
         raise InputError(allowed, field="--duration", value=args.duration)
     try:
@@ -156,8 +155,11 @@ def trajectory_frame(trajectory, ctrl_p_mw: np.ndarray) -> pd.DataFrame:
 
 def format_report(label: str, row: dict, observed: list[int], envelope,
                   verdicts: dict[int, list[WindowVerdict]], controlled: list[int]) -> str:
+    lost_s = row["lost_synchronism_s"]
+    synchronism = ("kept synchronism" if math.isnan(lost_s)
+                   else f"LOST SYNCHRONISM at {lost_s:.3f} s")
     lines = [(f"{label}: fault at bus {row['bus']} for {row['duration_s']:g} s; "
-              f"simulation status {row['status']}")]
+              f"simulation status {row['status']}; {synchronism}")]
     lines.append("envelope: lowest |V| (pu) from each window's start after clearing to the "
                  "end of the run, against its level")
     heads = [f"{lv:g}pu@{t:g}s" for t, lv in zip(envelope.after_clearing_s, envelope.min_v_pu,
@@ -167,17 +169,19 @@ def format_report(label: str, row: dict, observed: list[int], envelope,
     def cell(w: WindowVerdict) -> str:
         return "n/a" if w.met is None else f"{w.min_v_pu:.3f} {'met' if w.met else 'FAIL'}"
 
-    def word(met: bool) -> str:
-        return "met" if met else "FAIL"
+    def word(met: list[bool | None]) -> str:
+        """A window without samples is not met: it was never simulated."""
+        if any(m is False for m in met):
+            return "FAIL"
+        return "met" if all(m is True for m in met) else "n/a"
 
     for bus in observed:
         row_v = verdicts[bus]
         lines.append(f"{bus:<6}" + "".join(f"{cell(w):>16}" for w in row_v) + "  "
-                     + word(all(w.met is not False for w in row_v)))
-    per_window = [all(verdicts[b][k].met is not False for b in observed)
-                  for k in range(len(heads))]
-    lines.append(f"{'all':<6}" + "".join(f"{word(m):>16}" for m in per_window) + "  "
-                 + word(all(per_window)))
+                     + word([w.met for w in row_v]))
+    per_window = [word([verdicts[b][k].met for b in observed]) for k in range(len(heads))]
+    overall = word([w.met for b in observed for w in verdicts[b]])
+    lines.append(f"{'all':<6}" + "".join(f"{w:>16}" for w in per_window) + "  " + overall)
     lines.append(f"f_min {row['f_min']:.6g} (safety function's minimum over {row['samples']} "
                  f"samples after clearing; {row['violating_samples']} below 0)")
     parts = ", ".join(f"bus {b} {row[f'shed_mw_bus{b}']:.1f}" for b in controlled)
@@ -186,7 +190,8 @@ def format_report(label: str, row: dict, observed: list[int], envelope,
 
 
 def evaluate_command(args: argparse.Namespace) -> None:
-    from safeshed.cli import command_case, command_config
+    from safeshed.atomic import atomic_path
+    from safeshed.cli import command_case, command_config, compiling_notice
     from safeshed.eval.evaluate import metrics_table, run_controller
     from safeshed.eval.metrics import FAILED
     from safeshed.figures.response import Response, response_figure
@@ -199,11 +204,13 @@ def evaluate_command(args: argparse.Namespace) -> None:
     settings = config.simulation
     case = command_case(config)
     task = _fault_task(args, case, settings)
+    config.check_fault(task.duration_s, "--duration")
     with config.located():
         env = env_from_config(config, case, [task])
     # a policy file of other dimensions is an InputError of run_controller, before any output
     name, label = (("policy", f"policy {args.policy}") if args.policy is not None
                    else (args.controller, controller_name(args.controller)))
+    compiling_notice()
     run, = run_controller(config, env, name, Path(args.policy) if args.policy else None,
                           [task])
     row = metrics_table(env, [run]).iloc[0].to_dict()
@@ -217,44 +224,53 @@ def evaluate_command(args: argparse.Namespace) -> None:
     print(format_report(label, row, observed, env.envelope, verdicts, controlled))
 
     ctrl_p_mw = env.sim.model.ctrl_p_mw
-    if args.out is not None:
-        from safeshed.atomic import atomic_path
-
-        with atomic_path(args.out) as tmp:
+    # the CSV and the figure together or neither: each is made beside its path, and both
+    # are put in place only once both are whole
+    with contextlib.ExitStack() as outputs:
+        if args.out is not None:
+            tmp = outputs.enter_context(atomic_path(args.out))
             trajectory_frame(tr, ctrl_p_mw).to_csv(tmp, index=False, float_format="%.8g")
-        print(f"wrote {args.out}")
-    if args.plot is not None:
-        response = Response(name, task.bus, task.duration_s, settings.fault_start_s, tr.t_s,
-                            tr.v_pu, tr.bus, tr.remaining_fraction, tr.controlled_bus, ctrl_p_mw)
-        title = f"{label}: fault at bus {task.bus}, {task.duration_s:g} s"
-        save_figure_file(response_figure(response, observed, env.envelope, title,
-                                  end_s=min(6.0, float(tr.t_s[-1]))), args.plot)
-        print(f"wrote {args.plot}")
+        if args.plot is not None:
+            response = Response(name, task.bus, task.duration_s, settings.fault_start_s, tr.t_s,
+                                tr.v_pu, tr.bus, tr.remaining_fraction, tr.controlled_bus,
+                                ctrl_p_mw)
+            title = f"{label}: fault at bus {task.bus}, {task.duration_s:g} s"
+            # the whole run: the verdict above covers all of it
+            figure = response_figure(response, observed, env.envelope, title,
+                                     end_s=float(tr.t_s[-1]))
+            save_figure_file(figure, outputs.enter_context(atomic_path(args.plot)))
+    for path in (args.out, args.plot):
+        if path is not None:
+            print(f"wrote {path}")
 
 
 # -- train -------------------------------------------------------------------------------------
 def train_command(args: argparse.Namespace) -> None:
-    from safeshed.cli import command_case, command_config
+    from safeshed.case.spec import check_fault_buses
+    from safeshed.cli import check_folder, command_case, command_config, compiling_notice
+    from safeshed.rl.ars import checkpoint_key
     from safeshed.rl.env import env_from_config
-    from safeshed.rl.faults import check_tasks
-    from safeshed.rl.training import method_tasks, train_policy
+    from safeshed.rl.training import method_tasks, problem_key, train_policy
 
     seed = _integer(args.seed, "--seed", 0)
     n_jobs = _integer(args.jobs, "--jobs", 1)
+    check_folder(args.out, "--out")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("is a file, not a folder", field="--out", value=args.out)
-    config = command_config(args)
+    config = command_config(args, configured_faults=True)
     with config.located():
         config.ars_args(args.method, seed)  # a method of the configuration
     # the training tasks as the workflow's faults rule makes them, checked on the case
+    check_fault_buses(config)
     case = command_case(config)
     with config.located():
-        check_tasks(list(config.training_tasks), case, config.source)
         tasks = method_tasks(config, args.method, config.training_tasks,
                              Path(args.feasibility) if args.feasibility else None)
         # the episode settings of the method's environment, before training
         env_from_config(config.for_method(args.method), case, tasks)
+    key = checkpoint_key(config.ars_args(args.method, seed),
+                         problem_key(config.for_method(args.method), tasks, None))
+    _check_run_folder(out, key, args.replace)
+    compiling_notice()
     state = train_policy(config, args.method, seed, tasks, out / "policy.npz",
                          out / "training_log.csv", out / "params.json", out / "checkpoint.npz",
                          n_jobs=n_jobs, progress=True)
@@ -262,3 +278,43 @@ def train_command(args: argparse.Namespace) -> None:
     print(f"{args.method} seed {seed}: {state.iteration} iterations, last return "
           f"{last.get('return_mean', math.nan):.1f}; wrote {out / 'policy.npz'}, "
           f"{out / 'training_log.csv'}, {out / 'params.json'}")
+
+
+RUN_FILES = ("policy.npz", "training_log.csv", "params.json", "checkpoint.npz")
+
+
+def _check_run_folder(out: Path, key: str, replace: bool) -> None:
+    """``out`` holds no files of another training (another method, seed or configuration:
+    another key of train_policy's) unless ``replace``, when they are removed; the same
+    training's checkpoint is resumed."""
+    params, checkpoint = out / "params.json", out / "checkpoint.npz"
+    found = [out / name for name in RUN_FILES if (out / name).exists()]
+    if not found:
+        return
+    other = None
+    if params.exists():
+        try:
+            recorded = json.loads(params.read_text(encoding="utf-8"))
+            if recorded.get("training_key") != key:
+                other = f"method {recorded.get('method')!r}, seed {recorded.get('seed')!r}"
+        except (OSError, ValueError, AttributeError):
+            other = "an unreadable params.json"
+    if other is None and checkpoint.exists():
+        from safeshed.rl.ars import load_checkpoint
+
+        try:
+            found_key, _ = load_checkpoint(checkpoint)
+        except InputError:
+            found_key = None
+        if found_key != key:
+            other = "the checkpoint of another training"
+    if other is None and not params.exists() and not checkpoint.exists():
+        other = f"files of another training ({', '.join(p.name for p in found)})"
+    if other is None:
+        return
+    if not replace:
+        raise InputError(f"holds another training ({other}, or another configuration); give "
+                         f"another folder, or --replace to overwrite it", field="--out",
+                         value=str(out))
+    for path in found:
+        path.unlink()

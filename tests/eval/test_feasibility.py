@@ -29,6 +29,8 @@ TINY = {"grid_steps": 1, "start_steps": 2, "refine_candidates": 1, "bisections":
 def short(project_config, search: dict):
     config = project_config.as_dict()
     config["simulation"]["horizon_s"] = HORIZON_S
+    # judged within the run after the longest fault (0.28 s), as the configuration check asks
+    config["reward"]["unstable_after_clearing_s"] = 1.5
     config["feasibility"] = dict(search)
     return checked(config)
 

@@ -131,3 +131,12 @@ def test_mean_interval_is_student_t():
     half = 4.302652729911275 * 1.0 / math.sqrt(3)
     assert (mean, low, high) == pytest.approx((2.0, 2.0 - half, 2.0 + half))
     assert math.isnan(mean_interval(np.array([1.0]), 0.95)[1])
+
+
+def test_a_window_the_run_ends_before_is_not_met():
+    """1.15 s + 1.5 s is past a 2-s run: the last window has no sample, so is not met, nor
+    is any bus or the run (the configuration check refuses such a horizon besides)."""
+    m = metrics(flat(step_of(2.0) + 1))
+    assert all(m[f"envelope_met_window{k}"] for k in range(3))
+    assert not m["envelope_met_window3"]
+    assert not m["envelope_met"] and not any(m[f"envelope_met_bus{b}"] for b in OBSERVED)

@@ -28,6 +28,8 @@ def short(project_config):
     """The default configuration on a 3-s horizon, two variants, no feasibility search."""
     config = project_config.as_dict()
     config["simulation"]["horizon_s"] = 3.0
+    # judged within the run after the longest fault (0.28 s), as the configuration check asks
+    config["reward"]["unstable_after_clearing_s"] = 1.5
     config["sensitivity"] = {"variants": ["default", "swing_torque"], "cct_max_s": 0.2,
                              "feasibility": False}
     return checked(config)

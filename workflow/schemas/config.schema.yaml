@@ -142,11 +142,13 @@ properties:
           buses where load may be shed (the paper's "buses 4, 7, 18"); each must carry load
         type: array
         uniqueItems: true
+        minItems: 1
         items: {type: integer, minimum: 1}
       observed_buses:
         description: buses whose voltage magnitudes are observed and checked against the envelope
         type: array
         uniqueItems: true
+        minItems: 1
         items: {type: integer, minimum: 1}
       restore_commented_out:
         description: >-

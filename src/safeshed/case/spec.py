@@ -70,3 +70,28 @@ def check_bus(case_buses, bus: int, *, field: str, file: str | None = None) -> N
     if isinstance(bus, bool) or not isinstance(bus, int) or bus not in known:
         raise InputError(f"is not a bus of the case; its buses are {known}", file=file,
                          field=field, value=bus)
+
+
+def fault_buses(data: dict) -> list[tuple[str, object]]:
+    """(key, bus) of every fault of a configuration mapping: training, evaluation and the
+    uncontrolled runs."""
+    faults = data.get("faults") or {}
+    keys = [(f"faults.training.buses[{k}]", bus)
+            for k, bus in enumerate((faults.get("training") or {}).get("buses", ()))]
+    keys += [(f"faults.evaluation[{k}].bus", entry["bus"])
+             for k, entry in enumerate(faults.get("evaluation") or ())]
+    keys += [(f"no_control_faults[{k}].bus", entry["bus"])
+             for k, entry in enumerate(data.get("no_control_faults") or ())]
+    return keys
+
+
+def check_fault_buses(config) -> None:
+    """Every configured fault is at a bus of the case (its tables with the load centre), the
+    error naming the file and key that set it: the workflow checks this with the
+    configuration, before a rule builds the case."""
+    from safeshed.case.network import build_network
+
+    with config.located():
+        known = build_network(config.case).bus
+        for key, bus in fault_buses(config.as_dict()):
+            check_bus(known, bus, field=key)

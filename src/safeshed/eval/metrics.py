@@ -3,7 +3,8 @@
 Envelope: judged on every 5-ms step of the observed buses after clearing, over the whole
 horizon, whatever the environment's early end. Window k (|V| >= min_v_pu[k] from
 after_clearing_s[k], exclusive, on) is judged on the lowest |V| from its start to the end of
-the run (Envelope.lowest_from_window), per bus and over all buses. A run whose simulation
+the run (Envelope.lowest_from_window), per bus and over all buses; a window the run ends
+before is not met (the configuration check refuses such a horizon). A run whose simulation
 failed (diverged, network solution failed) meets no window. Safety function f (paper, eq. 2): on
 the environment's samples (every sample_s after clearing), as training sees it. Load shed:
 from the remaining fractions of the controlled buses' initial loads at the end of the run.
@@ -31,13 +32,16 @@ def run_metrics(run: Run, envelope: Envelope, max_v_pu: float, observed_bus: np.
     judged = window >= 0
     ok = v[judged] >= level[judged][:, None]
     failed = tr.status in FAILED
+    lowest = envelope.lowest_from_window(after, v)  # (window, bus)
+    # a window without samples (after the end of the run) was never simulated: not met
+    simulated = ~np.isnan(lowest).any(axis=0)
     row = {"bus": task.bus, "duration_s": task.duration_s, "status": tr.status,
            "lost_synchronism_s": np.nan if tr.lost_synchronism_s is None
            else tr.lost_synchronism_s,
-           "envelope_met": bool(ok.all()) and not failed}
+           "envelope_met": bool(ok.all() and simulated.all()) and not failed}
     for j, bus in enumerate(observed_bus):
-        row[f"envelope_met_bus{int(bus)}"] = bool(ok[:, j].all()) and not failed
-    lowest = envelope.lowest_from_window(after, v)  # (window, bus)
+        row[f"envelope_met_bus{int(bus)}"] = bool(ok[:, j].all() and simulated[j]) \
+            and not failed
     for k, min_v in enumerate(envelope.min_v_pu):
         row[f"envelope_met_window{k}"] = bool((lowest[k] >= min_v).all()) and not failed
         for j, bus in enumerate(observed_bus):

@@ -79,10 +79,25 @@ def load_policy(path: Path, obs_dim: int, act_dim: int,
     """(theta, obs_mean, obs_std, meta) of a policy file made for these dimensions and, when
     given, trained in this ``environment`` (an observation of another sample spacing has the
     same size but another meaning)."""
+    # an input, not a cache: a damaged one is not ours to make again
+    fix = "give a policy.npz that a training wrote (safeshed train, or the workflow)"
     arrays, meta = load_npz(path, "policy file", POLICY_FORMAT,
-                            ("theta", "obs_mean", "obs_std"))
+                            ("theta", "obs_mean", "obs_std"), fix=fix)
     theta, mean, std = arrays["theta"], arrays["obs_mean"], arrays["obs_std"]
-    shapes = layer_shapes(obs_dim, act_dim, tuple(meta["args"]["hidden"]))
+    try:
+        hidden = tuple(int(h) for h in meta["args"]["hidden"])
+        int(meta["obs_dim"]), int(meta["act_dim"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"lacks its metadata ({exc!r} of args.hidden, obs_dim, act_dim); "
+                         f"{fix}", file=path) from None
+    for name, array in (("theta", theta), ("obs_mean", mean), ("obs_std", std)):
+        if not np.issubdtype(array.dtype, np.floating) or not np.isfinite(array).all():
+            raise InputError(f"holds values that are not finite numbers; {fix}", file=path,
+                             field=name)
+    if not (std > 0).all():
+        raise InputError(f"holds a standard deviation <= 0 (the normaliser divides by it); "
+                         f"{fix}", file=path, field="obs_std", value=float(std.min()))
+    shapes = layer_shapes(obs_dim, act_dim, hidden)
     if (meta["obs_dim"], meta["act_dim"]) != (obs_dim, act_dim) or \
             theta.size != sum(a * b for a, b in shapes) or mean.shape != (obs_dim,):
         raise InputError(f"was made for {meta['obs_dim']} observations and {meta['act_dim']} "

@@ -18,13 +18,10 @@ def step_convergence(case, settings: SimulationSettings, fault: Fault, horizon_s
     Every step must be a whole multiple of the reference step, so that the instants line up
     without interpolation.
     """
+    ratios = check_steps(steps_s, reference_step_s)
     reference = Simulator(case, settings.with_(step_s=reference_step_s)).simulate(fault, horizon_s)
     rows = []
-    for step_s in steps_s:
-        ratio = int(round(step_s / reference_step_s))
-        if ratio < 1 or abs(ratio * reference_step_s - step_s) > 1e-12:
-            raise InputError(f"must be a whole multiple of the reference step "
-                             f"{reference_step_s} s", field="steps_s", value=step_s)
+    for step_s, ratio in zip(steps_s, ratios, strict=True):
         run = Simulator(case, settings.with_(step_s=step_s)).simulate(fault, horizon_s)
         n = min(len(run.t_s), (len(reference.t_s) - 1) // ratio + 1)
         diff = np.abs(run.v_pu[:n] - reference.v_pu[::ratio][:n])
@@ -32,3 +29,16 @@ def step_convergence(case, settings: SimulationSettings, fault: Fault, horizon_s
         rows.append({"step_s": step_s, "max_dv_pu": float(diff[k, b]), "t_s": float(run.t_s[k]),
                      "bus": int(run.bus[b])})
     return rows
+
+
+def check_steps(steps_s: list[float], reference_step_s: float, field: str = "steps_s"
+                ) -> list[int]:
+    """How many reference steps each of ``steps_s`` is; an error unless a whole number."""
+    ratios = []
+    for step_s in steps_s:
+        ratio = int(round(step_s / reference_step_s))
+        if ratio < 1 or abs(ratio * reference_step_s - step_s) > 1e-12:
+            raise InputError(f"must be a whole multiple of the reference step "
+                             f"{reference_step_s} s", field=field, value=step_s)
+        ratios.append(ratio)
+    return ratios

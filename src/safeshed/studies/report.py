@@ -90,7 +90,8 @@ def recovery_summary(tr: Trajectory, fault: Fault | None, observed: np.ndarray,
             "v_clearing_plus_1_5s_pu": at(clearing_s + 1.5, v),
             "v_final_pu": float(v[-1]),
             "envelope_met_by_window": met_by_window,
-            "envelope_met": all(m is not False for m in met_by_window),
+            # a window the run ends before was never simulated: not met
+            "envelope_met": all(m is True for m in met_by_window),
         }
     motors = []
     for r, bus in enumerate(tr.motor_bus):

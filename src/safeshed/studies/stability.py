@@ -23,7 +23,7 @@ def critical_clearing_time(sim: Simulator, bus: int, max_s: float = 0.5) -> floa
     stable, which holds for these cases but is not checked beyond the end points.
     """
     h = sim.settings.step_s
-    lo, hi = 1, int(round(max_s / h))
+    lo, hi = 1, sim.settings.steps(max_s, "max_s")  # a bound between steps is an error
     if keeps_synchronism(sim, bus, hi * h):
         return hi * h
     if not keeps_synchronism(sim, bus, lo * h):
