@@ -216,3 +216,47 @@ def test_damaged_checkpoint_says_how_to_start_over(tmp_path):
     with pytest.raises(InputError, match=r"checkpoint\.npz: not a readable ARS checkpoint .*; "
                                          r"delete it \(or move it aside\) and rerun"):
         load_npz(path, "ARS checkpoint", "safeshed-ars-checkpoint")
+
+
+# --- GENSAL, EXDC1 and WSIEG1 rows (safeshed.sim.gensal, exdc1, wsieg1) ---------------------
+
+_GENROU_30 = "30,1,GENROU,3.797,0.033,0.438,0.070,5.800,0,2.1340,2.0490,0.3190,0.4780,0.2240,"
+_GENSAL_30 = "30,1,GENSAL,3.797,0.033,,0.070,5.800,0,2.1340,2.0490,0.3190,,0.2240,"
+
+
+def test_a_gensal_row_is_read(case_config, tmp_path):
+    _edit(tables(case_config) / "machines.csv", _GENROU_30, _GENSAL_30)
+    case = _build(case_config, tmp_path)
+    gensal = [m for m in case.dynamics["machines"] if m["model"] == "GENSAL"]
+    assert [m["gen_bus"] for m in gensal] == [30] and "tq0p_s" not in gensal[0]["params"]
+
+
+def test_a_gensal_row_refuses_genrou_only_values(case_config, tmp_path):
+    _edit(tables(case_config) / "machines.csv", "30,1,GENROU,", "30,1,GENSAL,")
+    _fails(case_config, tmp_path,
+           r"machines\.csv, line 2, field 'tq0p_s', value 0\.438: is not a GENSAL parameter")
+
+
+def test_exdc1_needs_its_lead_lag_columns_and_ieeet1_leaves_them_empty(case_config, tmp_path):
+    path = tables(case_config) / "exciters.csv"
+    rows = [line.split(",") for line in path.read_text().splitlines()]
+    assert rows[0][5] == "ta_s"
+    rows = [row[:6] + (["tb_s", "tc_s"] if k == 0 else ["", ""]) + row[6:]
+            for k, row in enumerate(rows)]
+    path.write_text("\n".join(",".join(row) for row in rows) + "\n")
+    _build(case_config, tmp_path / "a")  # IEEET1 rows with the two columns empty
+    _edit(path, "30,1,IEEET1,0.0,5,0.06,,,", "30,1,EXDC1,0.0,5,0.06,,,")
+    _fails(case_config, tmp_path / "b",
+           r"exciters\.csv, line 2, field 'tb_s': is required by EXDC1")
+    _edit(path, "30,1,EXDC1,0.0,5,0.06,,,", "30,1,IEEET1,0.0,5,0.06,0.1,,")
+    _fails(case_config, tmp_path / "c",
+           r"exciters\.csv, line 2, field 'tb_s', value 0\.1: is not an IEEET1 parameter")
+
+
+def test_wsieg1_refuses_what_is_not_modelled(case_config, tmp_path):
+    table = ", ".join(f"{a}{k}_pu: 0.0" for k in range(1, 6) for a in ("gv", "pgv"))
+    _edit(tables(case_config) / "governors.yaml", "  model: IEEEG1\n  params: {jbus: 0,",
+          f"  model: WSIEG1\n  params: {{db1: 0.0, err: 0.0, db2: 0.01, {table}, iblock: 0, "
+          "jbus: 0,")
+    _fails(case_config, tmp_path,
+           r"governors\.yaml, field 'db2', value 0\.01: governor record 4 \(WSIEG1\): only 0")

@@ -26,23 +26,34 @@ from safeshed.errors import InputError
 GENROU_PARAMS = ("td0p_s", "td0pp_s", "tq0p_s", "tq0pp_s", "h_s", "d_pu", "xd_pu", "xq_pu",
                  "xdp_pu", "xqp_pu", "xdpp_pu", "xl_pu", "s10", "s12")
 GENCLS_PARAMS = ("h_s", "d_pu")
+# GENSAL: GENROU's columns without the q-axis transient circuit (safeshed.sim.gensal)
+GENSAL_PARAMS = tuple(name for name in GENROU_PARAMS if name not in ("tq0p_s", "xqp_pu"))
+MACHINE_PARAMS = {"GENROU": GENROU_PARAMS, "GENSAL": GENSAL_PARAMS, "GENCLS": GENCLS_PARAMS}
+# The machine models with a field winding and a shaft that exciters and governors act on.
+CONTROLLED_MACHINES = ("GENROU", "GENSAL")
 MACHINE_COLUMNS = (
     Column("gen_bus", int),
     Column("gen_id", str),
-    Column("model", str, check=one_of("GENROU", "GENCLS")),
+    Column("model", str, check=one_of(*MACHINE_PARAMS)),
     *(Column(name, float, required=False,
              check=non_negative if name in ("d_pu", "s10", "s12", "h_s") else positive)
       for name in GENROU_PARAMS),
 )
 IEEET1_PARAMS = ("tr_s", "ka", "ta_s", "vrmax_pu", "vrmin_pu", "ke", "te_s", "kf", "tf_s",
                  "switch", "e1_pu", "se1", "e2_pu", "se2")
+# EXDC1: IEEET1's parameters and the lead-lag TB, TC after TA, in PSS/E order
+# (safeshed.sim.exdc1); a table of IEEET1 rows only may leave these two columns out.
+EXDC1_PARAMS = IEEET1_PARAMS[:3] + ("tb_s", "tc_s") + IEEET1_PARAMS[3:]
+EXCITER_PARAMS = {"IEEET1": IEEET1_PARAMS, "EXDC1": EXDC1_PARAMS}
 EXCITER_COLUMNS = (
     Column("gen_bus", int),
     Column("gen_id", str),
-    Column("model", str, check=one_of("IEEET1")),
+    Column("model", str, check=one_of(*EXCITER_PARAMS)),
     Column("tr_s", check=non_negative),
     Column("ka", check=positive),
     Column("ta_s", check=non_negative),
+    Column("tb_s", required=False, check=non_negative, may_be_absent=True),
+    Column("tc_s", required=False, check=non_negative, may_be_absent=True),
     Column("vrmax_pu"),
     Column("vrmin_pu"),
     Column("ke"),
@@ -55,10 +66,14 @@ EXCITER_COLUMNS = (
     Column("e2_pu", check=non_negative),
     Column("se2", check=non_negative),
 )
+_IEEEG1_PARAMS = ("jbus", "m", "k", "t1_s", "t2_s", "t3_s", "uo", "uc", "pmax_pu", "pmin_pu",
+                  "t4_s", "k1", "k2", "t5_s", "k3", "k4", "t6_s", "k5", "k6", "t7_s", "k7", "k8")
+# WSIEG1's gate-valve table, PSS/E order GV1 PGV1 ... GV5 PGV5 (safeshed.sim.wsieg1)
+WSIEG1_TABLE = tuple(f"{name}{k}_pu" for k in range(1, 6) for name in ("gv", "pgv"))
 GOVERNOR_PARAMS = {
     "TGOV1": ("r", "t1_s", "vmax_pu", "vmin_pu", "t2_s", "t3_s", "dt"),
-    "IEEEG1": ("jbus", "m", "k", "t1_s", "t2_s", "t3_s", "uo", "uc", "pmax_pu", "pmin_pu",
-               "t4_s", "k1", "k2", "t5_s", "k3", "k4", "t6_s", "k5", "k6", "t7_s", "k7", "k8"),
+    "IEEEG1": _IEEEG1_PARAMS,
+    "WSIEG1": _IEEEG1_PARAMS + ("db1", "err", "db2") + WSIEG1_TABLE + ("iblock",),
     "GAST": ("r", "t1_s", "t2_s", "t3_s", "at", "kt", "vmax_pu", "vmin_pu", "dturb"),
     "IEESGO": ("t1_s", "t2_s", "t3_s", "t4_s", "t5_s", "t6_s", "k1", "k2", "k3", "pmax_pu",
                "pmin_pu"),
@@ -87,7 +102,8 @@ def read_dynamics(tables_dir: Path, net: Network, restore_commented_out: bool = 
     generators = {(int(net.bus[b]), str(g)): (b, x_src)
                   for b, g, x_src in zip(net.gen_bus, net.gen_id, net.gen_x_source_pu, strict=True)}
     machines = _read_machines(tables_dir / "machines.csv", generators)
-    genrou = {(m["gen_bus"], m["gen_id"]) for m in machines if m["model"] == "GENROU"}
+    genrou = {(m["gen_bus"], m["gen_id"]) for m in machines
+              if m["model"] in CONTROLLED_MACHINES}
     exciters = _read_exciters(tables_dir / "exciters.csv", genrou)
     governors = _read_governors(tables_dir / "governors.yaml", genrou)
     if restore_commented_out:
@@ -116,12 +132,17 @@ def _read_machines(path: Path, generators: dict) -> list[dict]:
             raise record.error(f"second machine model for generator {key} (first at line "
                                f"{seen[key]})", "gen_id", key[1])
         seen[key] = record.line
-        names = GENROU_PARAMS if record["model"] == "GENROU" else GENCLS_PARAMS
+        model = record["model"]
+        names = MACHINE_PARAMS[model]
         for name in names:
             if record[name] is None:
-                raise record.error(f"is required by {record['model']}", name)
+                raise record.error(f"is required by {model}", name)
+        for name in GENROU_PARAMS:
+            if name not in names and record[name] is not None:
+                raise record.error(f"is not a {model} parameter: leave it empty", name,
+                                   record[name])
         params = {name: record[name] for name in names}
-        if record["model"] == "GENROU":
+        if model in CONTROLLED_MACHINES:
             _check_genrou(record, params, generators[key][1])
         machines.append({"gen_bus": key[0], "gen_id": key[1], "model": record["model"],
                          "params": params})
@@ -132,16 +153,21 @@ def _read_machines(path: Path, generators: dict) -> list[dict]:
 
 
 def _check_genrou(record, p: dict, x_source_pu: float) -> None:
-    """The reactance ordering the GENROU equations assume (PSS/E's own data checks)."""
-    if not p["xl_pu"] < p["xdpp_pu"] <= min(p["xdp_pu"], p["xqp_pu"]):
-        raise record.error("GENROU needs xl_pu < xdpp_pu <= min(xdp_pu, xqp_pu)", "xdpp_pu",
-                           p["xdpp_pu"])
+    """The reactance ordering the GENROU and GENSAL equations assume (PSS/E's own data
+    checks); GENSAL has no X'q: its X''q = X''d must not exceed Xq."""
+    model = record["model"]
+    xqp = p.get("xqp_pu", p["xdpp_pu"])
+    if not p["xl_pu"] < p["xdpp_pu"] <= min(p["xdp_pu"], xqp):
+        raise record.error(f"{model} needs xl_pu < xdpp_pu <= "
+                           f"{'min(xdp_pu, xqp_pu)' if 'xqp_pu' in p else 'xdp_pu'}",
+                           "xdpp_pu", p["xdpp_pu"])
     if p["xdp_pu"] > p["xd_pu"]:
-        raise record.error("GENROU needs xdp_pu <= xd_pu", "xdp_pu", p["xdp_pu"])
-    if p["xqp_pu"] > p["xq_pu"]:
-        raise record.error("GENROU needs xqp_pu <= xq_pu", "xqp_pu", p["xqp_pu"])
+        raise record.error(f"{model} needs xdp_pu <= xd_pu", "xdp_pu", p["xdp_pu"])
+    if xqp > p["xq_pu"]:
+        name = "xqp_pu" if "xqp_pu" in p else "xdpp_pu"
+        raise record.error(f"{model} needs {name} <= xq_pu", name, p[name])
     if abs(p["xdpp_pu"] - x_source_pu) > 1e-9:
-        raise record.error(f"GENROU xdpp_pu must equal the generator's x_source_pu "
+        raise record.error(f"{model} xdpp_pu must equal the generator's x_source_pu "
                            f"({x_source_pu}) as PSS/E requires", "xdpp_pu", p["xdpp_pu"])
     if (p["s10"] == 0.0) != (p["s12"] == 0.0) or (p["s10"] > 0 and p["s10"] == 1.2 * p["s12"]):
         raise record.error("saturation needs both s10 and s12 (or neither) and "
@@ -153,14 +179,23 @@ def _read_exciters(path: Path, genrou: set) -> list[dict]:
     for record in read_csv(path, EXCITER_COLUMNS):
         key = (record["gen_bus"], record["gen_id"])
         if key not in genrou:
-            raise record.error("no GENROU machine for this exciter", "gen_bus", key[0])
+            raise record.error("no GENROU or GENSAL machine for this exciter", "gen_bus",
+                               key[0])
         if key in seen:
             raise record.error(f"second exciter for generator {key}", "gen_id", key[1])
         seen[key] = record.line
         if record["vrmax_pu"] != 0.0 and record["vrmin_pu"] >= record["vrmax_pu"]:
             raise record.error("must be below vrmax_pu", "vrmin_pu", record["vrmin_pu"])
-        exciters.append({"gen_bus": key[0], "gen_id": key[1], "model": record["model"],
-                         "params": {name: record[name] for name in IEEET1_PARAMS}})
+        model = record["model"]
+        for name in ("tb_s", "tc_s"):
+            if (record[name] is None) == (name in EXCITER_PARAMS[model]):
+                raise record.error(f"is required by {model}" if record[name] is None else
+                                   f"is not an {model} parameter: leave it empty", name,
+                                   record[name])
+        if model == "EXDC1" and record["switch"] != 0.0:
+            raise record.error("EXDC1: only SWITCH = 0 is modelled", "switch", record["switch"])
+        exciters.append({"gen_bus": key[0], "gen_id": key[1], "model": model,
+                         "params": {name: record[name] for name in EXCITER_PARAMS[model]}})
     return exciters
 
 
@@ -178,7 +213,7 @@ def _read_governors(path: Path, genrou: set) -> list[dict]:
                 raise InputError(f"{context}: missing", file=path, field=key)
         key = (entry["gen_bus"], str(entry["gen_id"]))
         if key not in genrou:
-            raise InputError(f"{context}: no GENROU machine for this governor", file=path,
+            raise InputError(f"{context}: no GENROU or GENSAL machine for this governor", file=path,
                              field="gen_bus", value=entry["gen_bus"])
         if key in seen:
             raise InputError(f"{context}: second governor for generator {key}", file=path,
@@ -198,8 +233,31 @@ def _read_governors(path: Path, genrou: set) -> list[dict]:
         values = {name: require_number(params, name, file=path, context=f"{context} ({model})",
                                        check=non_negative if _time_constant(name) else None)
                   for name in GOVERNOR_PARAMS[model]}
+        if model == "WSIEG1":
+            _check_wsieg1(values, path, context)
         governors.append({"gen_bus": key[0], "gen_id": key[1], "model": model, "params": values})
     return governors
+
+
+def _check_wsieg1(values: dict, path: Path, context: str) -> None:
+    """What safeshed.sim.wsieg1 models: DB1 >= 0; ERR, DB2 and IBLOCK 0; no table (ten zeros)
+    or one whose positions and flows increase."""
+    if values["db1"] < 0.0:
+        raise InputError(f"{context} (WSIEG1): must be >= 0", file=path, field="db1",
+                         value=values["db1"])
+    for name in ("err", "db2", "iblock"):
+        if values[name] != 0.0:
+            raise InputError(f"{context} (WSIEG1): only 0 is modelled", file=path, field=name,
+                             value=values[name])
+    if not any(values[name] for name in WSIEG1_TABLE):
+        return
+    for axis in ("gv", "pgv"):
+        for k in range(2, 6):
+            here, before = values[f"{axis}{k}_pu"], values[f"{axis}{k - 1}_pu"]
+            if not here > before:
+                raise InputError(f"{context} (WSIEG1): the gate-valve table must increase "
+                                 f"({axis}{k - 1}_pu = {before})", file=path,
+                                 field=f"{axis}{k}_pu", value=here)
 
 
 def _read_motor(path: Path) -> dict:

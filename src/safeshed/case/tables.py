@@ -33,12 +33,14 @@ def one_of(*allowed: object) -> Check:
 
 @dataclass(frozen=True)
 class Column:
-    """One column of a table: its name, type, whether it may be blank, and a value check."""
+    """One column of a table: its name, type, whether it may be blank, a value check, and
+    whether the header may leave it out (then every cell of it reads as blank)."""
 
     name: str
     kind: type = float
     required: bool = True
     check: Check | None = None
+    may_be_absent: bool = False
 
 
 @dataclass(frozen=True)
@@ -71,7 +73,8 @@ def _convert(text: str, kind: type) -> Any:
 
 
 def read_csv(path: Path, columns: Sequence[Column]) -> list[Record]:
-    """Read ``path`` as a table with exactly the given columns (in any order).
+    """Read ``path`` as a table with exactly the given columns (in any order; a column
+    that ``may_be_absent`` may be left out).
 
     Line numbers in errors count the header as line 1. Blank optional cells become None.
     """
@@ -87,7 +90,7 @@ def read_csv(path: Path, columns: Sequence[Column]) -> list[Record]:
         except csv.Error as exc:
             raise InputError(f"not a readable CSV table: {exc}", file=path, line=1) from None
         expected = [column.name for column in columns]
-        missing = [name for name in expected if name not in header]
+        missing = [c.name for c in columns if c.name not in header and not c.may_be_absent]
         unknown = [name for name in header if name not in expected]
         if missing or unknown or len(set(header)) != len(header):
             raise InputError(
@@ -108,7 +111,7 @@ def read_csv(path: Path, columns: Sequence[Column]) -> list[Record]:
                 cells = dict(zip(header, (cell.strip() for cell in row), strict=True))
                 values = {}
                 for column in columns:
-                    text = cells[column.name]
+                    text = cells.get(column.name, "")
                     if text == "":
                         if column.required:
                             raise InputError("is blank", file=path, line=line, field=column.name)

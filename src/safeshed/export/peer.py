@@ -39,16 +39,26 @@ class PeerDifference:
 
 
 def compare_with_andes(case: Case, settings: SimulationSettings, fault: Fault,
-                       reference_gen: int = 39, correct_governor_bases: bool = True
-                       ) -> PeerDifference:
+                       reference_gen: int = 39, correct_governor_bases: bool = True,
+                       andes_models: dict[str, str] | None = None) -> PeerDifference:
     """Run ``fault`` in both simulators with the motors as static loads and the same fixed
-    step, and return the largest differences at the common step times after clearing."""
+    step, and return the largest differences at the common step times after clearing.
+
+    ``andes_models`` renames models in the DYR file ANDES reads, for a model it has under
+    another name with the same record (EXDC1 as IEEEX1: their limits differ, see
+    safeshed.sim.exdc1).
+    """
     settings = settings.with_(motors=False, fault_r_pu=0.0)
     h = settings.step_s
     with tempfile.TemporaryDirectory() as folder:
         raw, dyr = Path(folder) / "case.raw", Path(folder) / "case.dyr"
         write_raw(case, raw, motors_as_static=True)
         write_dyr(case, dyr, motors_as_static=True)
+        if andes_models:
+            text = dyr.read_text()
+            for ours, theirs in andes_models.items():
+                text = text.replace(f" '{ours}' ", f" '{theirs}' ")
+            dyr.write_text(text)
         peer = run_andes(raw, dyr, fault_bus=fault.bus, fault_start_s=fault.start_s,
                          fault_duration_s=fault.duration_s, fault_x_pu=settings.fault_x_pu,
                          horizon_s=settings.horizon_s, step_s=h,

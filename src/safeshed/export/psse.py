@@ -32,10 +32,9 @@ import numpy as np
 from safeshed.atomic import atomic_path
 from safeshed.case.artifact import Case
 from safeshed.case.dynamics import (
-    GENCLS_PARAMS,
-    GENROU_PARAMS,
+    EXCITER_PARAMS,
     GOVERNOR_PARAMS,
-    IEEET1_PARAMS,
+    MACHINE_PARAMS,
     MOTOR_PARAMS,
 )
 from safeshed.case.network import MOTOR, STATIC
@@ -44,14 +43,9 @@ from safeshed.errors import InputError
 RAW_VERSION = 33
 
 # PSS/E parameter order of each DYR model written here (after IBUS 'MODEL' ID).
-DYR_PARAMS: dict[str, tuple[str, ...]] = {
-    "GENROU": GENROU_PARAMS,
-    "GENCLS": GENCLS_PARAMS,
-    "IEEET1": IEEET1_PARAMS,
-    **GOVERNOR_PARAMS,
-}
+DYR_PARAMS: dict[str, tuple[str, ...]] = {**MACHINE_PARAMS, **EXCITER_PARAMS, **GOVERNOR_PARAMS}
 # ICONs (written as integers) of the models above.
-_INTEGER_PARAMS = {"IEEEG1": ("jbus", "m")}
+_INTEGER_PARAMS = {"IEEEG1": ("jbus", "m"), "WSIEG1": ("jbus", "m", "iblock")}
 
 # USRLOD 'ACMTBLU1' header after the model name: IC IT NI NC NS NV NREF. 35 CONs, no ICONs.
 ACMTBLU1_HEADER = (12, 1, 0, 35, 9, 29, 16)

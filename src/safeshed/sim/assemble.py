@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -18,21 +19,26 @@ from safeshed.errors import InputError
 from safeshed.linalg import angle, complex_from, inverse, magnitude
 from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
+from safeshed.sim import exdc1 as xd
+from safeshed.sim import gensal as gs
 from safeshed.sim import governors as gv
 from safeshed.sim import machines as mc
 from safeshed.sim import model as md
 from safeshed.sim import network as nw
+from safeshed.sim import wsieg1 as wg
 from safeshed.sim.blocks import warn_init_flags
 from safeshed.sim.settings import SimulationSettings
 
-_GOVERNORS = {  # model: (pack, init, N_STATES, offset index, flag messages)
-    "TGOV1": (gv.pack_tgov1, gv.tgov1_init, gv.TGOV1_N_STATES, md.OFF_TG,
-              gv.TGOV1_FLAG_MESSAGES),
-    "IEEEG1": (gv.pack_ieeeg1, gv.ieeeg1_init, gv.IEEEG1_N_STATES, md.OFF_G1,
-               gv.IEEEG1_FLAG_MESSAGES),
-    "GAST": (gv.pack_gast, gv.gast_init, gv.GAST_N_STATES, md.OFF_GA, gv.GAST_FLAG_MESSAGES),
-    "IEESGO": (gv.pack_ieesgo, gv.ieesgo_init, gv.IEESGO_N_STATES, md.OFF_SG,
-               gv.IEESGO_FLAG_MESSAGES),
+_GOVERNORS = {  # engine slot: ({model: pack}, init, N_STATES, N_PARAMS, offset index, messages)
+    "TGOV1": ({"TGOV1": gv.pack_tgov1}, gv.tgov1_init, gv.TGOV1_N_STATES, gv.TGOV1_N_PARAMS,
+              md.OFF_TG, gv.TGOV1_FLAG_MESSAGES),
+    # WSIEG1 runs in the IEEEG1 kernels (safeshed.sim.wsieg1)
+    "IEEEG1": ({"IEEEG1": gv.pack_ieeeg1, "WSIEG1": wg.pack_wsieg1}, gv.ieeeg1_init,
+               gv.IEEEG1_N_STATES, gv.IEEEG1_N_PARAMS, md.OFF_G1, gv.IEEEG1_FLAG_MESSAGES),
+    "GAST": ({"GAST": gv.pack_gast}, gv.gast_init, gv.GAST_N_STATES, gv.GAST_N_PARAMS,
+             md.OFF_GA, gv.GAST_FLAG_MESSAGES),
+    "IEESGO": ({"IEESGO": gv.pack_ieesgo}, gv.ieesgo_init, gv.IEESGO_N_STATES,
+               gv.IEESGO_N_PARAMS, md.OFF_SG, gv.IEESGO_FLAG_MESSAGES),
 }
 
 
@@ -47,13 +53,21 @@ class Layout:
     bus: np.ndarray
 
 
-def _machine_records(case: Case, model: str) -> list[tuple[int, dict]]:
+# Machine models packed into the rows of one engine table: model -> pack. GENSAL runs in the
+# GENROU kernels (safeshed.sim.gensal).
+_GENROU_FAMILY = {"GENROU": mc.pack_genrou, "GENSAL": gs.pack_gensal}
+# Exciter models in the rows of the IEEET1 table (safeshed.sim.exdc1).
+_IEEET1_FAMILY = {"IEEET1": ex.pack_ieeet1, "EXDC1": xd.pack_exdc1}
+
+
+def _machine_records(case: Case, models) -> list[tuple[int, dict]]:
     net = case.network
     by_gen = {(int(net.bus[b]), str(g)): k
               for k, (b, g) in enumerate(zip(net.gen_bus, net.gen_id, strict=True))}
     out = []
     for record in case.dynamics["machines"]:
-        if record["model"] != model:
+        model = record["model"]
+        if model not in models:
             continue
         k = by_gen[(record["gen_bus"], record["gen_id"])]
         out.append((k, dict(record["params"], model=model, mbase_mva=net.gen_mbase_mva[k],
@@ -71,11 +85,11 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     min_lag = 2.0 * settings.step_s
     s_gen = complex_from(case.gen_p_mw / base, case.gen_q_mvar / base)
 
-    genrou = _machine_records(case, "GENROU")
-    gencls = _machine_records(case, "GENCLS")
+    genrou = _machine_records(case, _GENROU_FAMILY)
+    gencls = _machine_records(case, ("GENCLS",))
     gr_k = np.array([k for k, _ in genrou], dtype=np.int64)
     gc_k = np.array([k for k, _ in gencls], dtype=np.int64)
-    gr_p = mc.pack_genrou([r for _, r in genrou])
+    gr_p = _pack_family(_GENROU_FAMILY, [r for _, r in genrou], mc.GENROU_N_PARAMS)
     gc_p = mc.pack_gencls([r for _, r in gencls])
     gr_bus = net.gen_bus[gr_k]
     gc_bus = net.gen_bus[gc_k]
@@ -89,22 +103,28 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     row_of = {(int(net.bus[net.gen_bus[k]]), str(net.gen_id[k])): i for i, k in enumerate(gr_k)}
     exc = case.dynamics["exciters"]
     ex_gen = np.array([row_of[(r["gen_bus"], r["gen_id"])] for r in exc], dtype=np.int64)
-    ex_p = ex.pack_ieeet1([dict(r["params"], model="IEEET1") for r in exc], min_lag)
+    ex_p = _pack_family({model: partial(pack, min_lag_s=min_lag)
+                         for model, pack in _IEEET1_FAMILY.items()},
+                        [dict(r["params"], model=r["model"]) for r in exc], ex.IEEET1_N_PARAMS)
     x_ex, ex_vref, flags = ex.ieeet1_init(ex_p, efd0[ex_gen], magnitude(v0[gr_bus][ex_gen]))
-    warn_init_flags("IEEET1", flags, ex.IEEET1_FLAG_MESSAGES)
+    for model in _IEEET1_FAMILY:
+        rows = [k for k, r in enumerate(exc) if r["model"] == model]
+        warn_init_flags(model, flags[rows], ex.IEEET1_FLAG_MESSAGES)
 
     gov = {}
-    for model, (pack, init, n_states, _, messages) in _GOVERNORS.items():
-        records = [r for r in case.dynamics["governors"] if r["model"] == model]
+    for slot, (packs, init, n_states, n_params, _, messages) in _GOVERNORS.items():
+        records = [r for r in case.dynamics["governors"] if r["model"] in packs]
         gen = np.array([row_of[(r["gen_bus"], r["gen_id"])] for r in records], dtype=np.int64)
-        p = pack([dict(r["params"], model=model) for r in records], min_lag)
+        p = _pack_family({model: partial(pack, min_lag_s=min_lag) for model, pack in packs.items()},
+                         [dict(r["params"], model=r["model"]) for r in records], n_params)
         if len(records):
             x0, pref, flags = init(p, pm0[gen])
-            warn_init_flags(model, flags, messages)
+            for model in packs:
+                rows = [k for k, r in enumerate(records) if r["model"] == model]
+                warn_init_flags(model, flags[rows], messages)
         else:
-            p = p.reshape(0, p.shape[1]) if p.ndim == 2 else np.zeros((0, 1))
             x0, pref = np.zeros((0, n_states)), np.zeros(0)
-        gov[model] = (p, gen, pref, x0)
+        gov[slot] = (p, gen, pref, x0)
 
     y_base = case.ybus.toarray().astype(complex)
     y_base[gr_bus, gr_bus] += mc.genrou_admittance(gr_p, base)
@@ -197,6 +217,17 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
                     motor_bus=net.bus[np.array(mo_bus, dtype=np.int64)],
                     controlled_bus=net.bus[ctrl_bus], bus=net.bus)
     return model, layout
+
+
+def _pack_family(packs: dict, records: list[dict], n_params: int) -> np.ndarray:
+    """One table of the records of a model family, in their order, each row packed by its
+    model's pack (all of one model at once, so that a one-model case packs as before)."""
+    table = np.zeros((len(records), n_params))
+    for model, pack in packs.items():
+        rows = [k for k, r in enumerate(records) if r["model"] == model]
+        if rows:
+            table[rows] = pack([records[k] for k in rows])
+    return table
 
 
 def _views(x: np.ndarray, offsets: np.ndarray, blocks: list[np.ndarray]) -> tuple:

@@ -132,6 +132,33 @@ def lead_lag(state, u, t_lead_s, t_lag_s):
     return state + (t_lead_s / t_lag_s) * (u - state), (u - state) / t_lag_s
 
 
+@njit(cache=True, _nrt=False)
+def deadband(u, width):
+    """Intentional deadband: 0 for |u| <= width, else u moved towards 0 by width (no step,
+    no hysteresis)."""
+    if u > width:
+        return u - width
+    if u < -width:
+        return u + width
+    return 0.0
+
+
+@njit(cache=True, _nrt=False)
+def piecewise_linear(u, row, x_col, y_col, n):
+    """The curve through the n points (row[x_col + k], row[y_col + k]), x increasing, at u;
+    beyond the ends the first and last segments go on.
+
+    y0 + (u - x0) * slope: where a segment's x1 <= 2 x0 (or x0 = 0) and its slope is 1, it
+    returns u itself, bit for bit (u - x0 is exact there).
+    """
+    k = 0
+    while k < n - 2 and u > row[x_col + k + 1]:
+        k += 1
+    x0 = row[x_col + k]
+    y0 = row[y_col + k]
+    return y0 + (u - x0) * ((row[y_col + k + 1] - y0) / (row[x_col + k + 1] - x0))
+
+
 def bad_value(model: str, unit: int, key: str, value: object, requirement: str) -> ValueError:
     return ValueError(f"{model} unit {unit}: key '{key}' = {value!r}: must be {requirement}")
 

@@ -28,10 +28,12 @@ from safeshed.sim.blocks import (
     RULE_POSITIVE,
     bad_value,
     clip,
+    deadband,
     lag,
     lead_lag,
     nonwindup_lag,
     nonwindup_rate,
+    piecewise_linear,
     read_records,
     zero_small_lags,
 )
@@ -150,11 +152,17 @@ IEEEG1_K7 = 18
 IEEEG1_K8 = 19
 IEEEG1_PMAX_RUN_PU = 20  # valve limits in force, set by ieeeg1_init
 IEEEG1_PMIN_RUN_PU = 21
-IEEEG1_N_PARAMS = 22
+# WSIEG1's additions (safeshed.sim.wsieg1); 0 in an IEEEG1 row
+IEEEG1_DB1_PU = 22  # intentional deadband on the speed deviation
+IEEEG1_GV_TABLE = 23  # 1: the gate-valve table below maps GV to the flow into the turbine
+IEEEG1_GV1_PU = 24  # GV1..GV5 in columns 24..28, PGV1..PGV5 in 29..33
+IEEEG1_PGV1_PU = 29
+IEEEG1_GV_POINTS = 5
+IEEEG1_N_PARAMS = 34
 
 IEEEG1_XLL_PU = 0  # lead-lag (T2/T1) state, on dw before the gain K
 IEEEG1_GV_PU = 1  # valve position (non-windup integrator, rate limits Uo/Uc)
-IEEEG1_X4_PU = 2
+IEEEG1_X4_PU = 2  # turbine lags on the flow: GV itself, or WSIEG1's table of GV
 IEEEG1_X5_PU = 3
 IEEEG1_X6_PU = 4
 IEEEG1_X7_PU = 5
@@ -165,11 +173,13 @@ IEEEG1_FLAG_MESSAGES = {
     IEEEG1_FLAG_P_WIDENED: "GV0 outside [PMIN, PMAX]: limits widened to it for the run",
 }
 
-# ICONs read while packing, then dropped (only JBUS = 0 is supported).
+# ICONs read while packing, then dropped (only JBUS = 0 is supported); WSIEG1's pack reads
+# its own after them, up to IEEEG1_READ_END.
 _IEEEG1_JBUS = IEEEG1_N_PARAMS
 _IEEEG1_M = IEEEG1_N_PARAMS + 1
+IEEEG1_READ_END = IEEEG1_N_PARAMS + 2
 
-_IEEEG1_SPEC = (
+IEEEG1_SPEC = (
     ("jbus", _IEEEG1_JBUS, RULE_FINITE),
     ("m", _IEEEG1_M, RULE_FINITE),
     ("k", IEEEG1_K_PU, RULE_NON_NEGATIVE),
@@ -204,7 +214,13 @@ def pack_ieeeg1(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0)
     same machine, with a warning (docs/models.md 5.2 Rec.).
     """
     model = "IEEEG1"
-    table = read_records(model, records, _IEEEG1_SPEC, _IEEEG1_M + 1)
+    table = read_records(model, records, IEEEG1_SPEC, IEEEG1_READ_END)
+    return finish_ieeeg1_rows(model, table, min_lag_s)
+
+
+def finish_ieeeg1_rows(model: str, table: np.ndarray, min_lag_s: float) -> np.ndarray:
+    """The checks of IEEEG1 (and WSIEG1, safeshed.sim.wsieg1) on a table read with the
+    columns of IEEEG1_SPEC; the packing columns dropped, the lags below min_lag_s made 0."""
     for unit, row in enumerate(table):
         if row[_IEEEG1_JBUS] != 0.0:
             raise bad_value(model, unit, "jbus", row[_IEEEG1_JBUS],
@@ -233,14 +249,24 @@ def _ieeeg1_shaft_sum(p, i):
 
 
 @njit(cache=True, _nrt=False)
+def _ieeeg1_flow(p, i, gv):
+    """The flow into the turbine at valve position gv: gv, or WSIEG1's table of it."""
+    if p[i, IEEEG1_GV_TABLE] == 0.0:
+        return gv
+    return piecewise_linear(gv, p[i], IEEEG1_GV1_PU, IEEEG1_PGV1_PU, IEEEG1_GV_POINTS)
+
+
+@njit(cache=True, _nrt=False)
 def _ieeeg1_unit(x, p, i, dw, pref):
     """(Pm, dxLL, dGV, dx4, dx5, dx6, dx7) of unit i."""
-    y_ll, d_ll = lead_lag(x[i, IEEEG1_XLL_PU], dw, p[i, IEEEG1_T2_S], p[i, IEEEG1_T1_S])
+    db1 = p[i, IEEEG1_DB1_PU]
+    dw_in = dw if db1 == 0.0 else deadband(dw, db1)
+    y_ll, d_ll = lead_lag(x[i, IEEEG1_XLL_PU], dw_in, p[i, IEEEG1_T2_S], p[i, IEEEG1_T1_S])
     gv = x[i, IEEEG1_GV_PU]
     rate = clip((pref - p[i, IEEEG1_K_PU] * y_ll - gv) / p[i, IEEEG1_T3_S],
                 p[i, IEEEG1_UC_PU_S], p[i, IEEEG1_UO_PU_S])
     d_gv = nonwindup_rate(gv, rate, p[i, IEEEG1_PMIN_RUN_PU], p[i, IEEEG1_PMAX_RUN_PU])
-    x4, d4 = lag(x[i, IEEEG1_X4_PU], gv, p[i, IEEEG1_T4_S])
+    x4, d4 = lag(x[i, IEEEG1_X4_PU], _ieeeg1_flow(p, i, gv), p[i, IEEEG1_T4_S])
     x5, d5 = lag(x[i, IEEEG1_X5_PU], x4, p[i, IEEEG1_T5_S])
     x6, d6 = lag(x[i, IEEEG1_X6_PU], x5, p[i, IEEEG1_T6_S])
     x7, d7 = lag(x[i, IEEEG1_X7_PU], x6, p[i, IEEEG1_T7_S])
@@ -257,14 +283,18 @@ def ieeeg1_init(p, pm0):
     pref = np.empty(n)
     flags = np.zeros(n, dtype=np.int64)
     for i in range(n):
-        gv0 = pm0[i] / _ieeeg1_shaft_sum(p, i)
+        flow0 = pm0[i] / _ieeeg1_shaft_sum(p, i)
+        # the valve position giving that flow (WSIEG1's table inverted; pack checks it is
+        # increasing)
+        gv0 = (flow0 if p[i, IEEEG1_GV_TABLE] == 0.0 else
+               piecewise_linear(flow0, p[i], IEEEG1_PGV1_PU, IEEEG1_GV1_PU, IEEEG1_GV_POINTS))
         flags[i] = _widen(p, i, IEEEG1_PMIN_PU, IEEEG1_PMAX_PU, IEEEG1_PMIN_RUN_PU,
                           IEEEG1_PMAX_RUN_PU, gv0, IEEEG1_FLAG_P_WIDENED)
         x0[i, IEEEG1_GV_PU] = gv0
-        x0[i, IEEEG1_X4_PU] = gv0
-        x0[i, IEEEG1_X5_PU] = gv0
-        x0[i, IEEEG1_X6_PU] = gv0
-        x0[i, IEEEG1_X7_PU] = gv0
+        x0[i, IEEEG1_X4_PU] = flow0
+        x0[i, IEEEG1_X5_PU] = flow0
+        x0[i, IEEEG1_X6_PU] = flow0
+        x0[i, IEEEG1_X7_PU] = flow0
         pref[i] = gv0
     return x0, pref, flags
 

@@ -57,14 +57,17 @@ GENROU_XL_PU = 13
 GENROU_SAT_A_PU = 14  # scaled-quadratic fit of S(1.0), S(1.2)
 GENROU_SAT_B = 15
 GENROU_TORQUE_FORM = 16  # 1: ANDES-style torque-form swing equation; 0: PSS/E power form
+# 1: saturation as GENSAL has it, E'q*S(E'q) on the d axis only (safeshed.sim.gensal); 0: GENROU's
+# S(|psi''|) on both axes
+GENROU_SAT_ON_EQP = 17
 # Constants of the equations, derived from the columns above by pack_genrou (genrou_derive)
-GENROU_GAMMA_D = 17  # (X'd - X'') / (X'd - Xl)^2
-GENROU_GAMMA_Q = 18  # (X'q - X'') / (X'q - Xl)^2
-GENROU_G_QD = 19  # (Xq - Xl) / (Xd - Xl), the saturation's q-axis share
-GENROU_QUOT_MAJOR = 20  # quotient_constants of Ra + jX'', the source impedance
-GENROU_QUOT_RATIO = 21
-GENROU_QUOT_DENOM = 22
-GENROU_N_PARAMS = 23
+GENROU_GAMMA_D = 18  # (X'd - X'') / (X'd - Xl)^2
+GENROU_GAMMA_Q = 19  # (X'q - X'') / (X'q - Xl)^2
+GENROU_G_QD = 20  # (Xq - Xl) / (Xd - Xl), the saturation's q-axis share (0 for GENSAL)
+GENROU_QUOT_MAJOR = 21  # quotient_constants of Ra + jX'', the source impedance
+GENROU_QUOT_RATIO = 22
+GENROU_QUOT_DENOM = 23
+GENROU_N_PARAMS = 24
 
 # GENROU state columns.
 GENROU_DELTA_RAD = 0
@@ -93,7 +96,8 @@ GENCLS_N_STATES = 2
 # Relative tolerance for ZSORCE X = X''d; PSS/E requires it (docs/models.md 2.1).
 _X_SOURCE_RTOL = 1e-6
 
-# Data read into columns past GENROU_N_PARAMS while packing, then dropped.
+# Data read into columns past GENROU_N_PARAMS while packing, then dropped (GENSAL's pack
+# uses them too).
 _GENROU_X_SOURCE = GENROU_N_PARAMS
 _GENROU_S10 = GENROU_N_PARAMS + 1
 _GENROU_S12 = GENROU_N_PARAMS + 2
@@ -137,6 +141,13 @@ def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
     """
     model = "GENROU"
     table = read_records(model, records, _GENROU_SPEC, _GENROU_S12 + 1, require_model=True)
+    return finish_genrou_rows(model, table)
+
+
+def finish_genrou_rows(model: str, table: np.ndarray) -> np.ndarray:
+    """Check a table read with the columns of _GENROU_SPEC (GENROU or GENSAL, whose pack fills
+    its q-axis columns first), fit the saturation, drop the packing columns and fill the
+    derived ones."""
     for unit, row in enumerate(table):
         xl, xpp = row[GENROU_XL_PU], row[GENROU_XPP_PU]
         xdp, xqp = row[GENROU_XDP_PU], row[GENROU_XQP_PU]
@@ -153,7 +164,7 @@ def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
         if abs(x_source - xpp) > _X_SOURCE_RTOL * xpp:
             warnings.warn(f"{model} unit {unit}: x_source_pu = {x_source} differs from "
                           f"xdpp_pu = {xpp}; the Norton reactance uses xdpp_pu",
-                          RuntimeWarning, stacklevel=2)
+                          RuntimeWarning, stacklevel=3)
         row[GENROU_SAT_A_PU], row[GENROU_SAT_B] = fit_unit_saturation(
             model, unit, "s12", 1.0, row[_GENROU_S10], 1.2, row[_GENROU_S12])
     table = np.ascontiguousarray(table[:, :GENROU_N_PARAMS])
@@ -172,7 +183,9 @@ def genrou_derive(p):
         xpp, xl = row[GENROU_XPP_PU], row[GENROU_XL_PU]
         row[GENROU_GAMMA_D] = (row[GENROU_XDP_PU] - xpp) / (row[GENROU_XDP_PU] - xl) ** 2
         row[GENROU_GAMMA_Q] = (row[GENROU_XQP_PU] - xpp) / (row[GENROU_XQP_PU] - xl) ** 2
-        row[GENROU_G_QD] = (row[GENROU_XQ_PU] - xl) / (row[GENROU_XD_PU] - xl)
+        # GENSAL has no q-axis saturation: its share is 0
+        row[GENROU_G_QD] = (0.0 if row[GENROU_SAT_ON_EQP] != 0.0
+                            else (row[GENROU_XQ_PU] - xl) / (row[GENROU_XD_PU] - xl))
         major, ratio, denom = quotient_constants(row[GENROU_RA_PU], xpp)
         row[GENROU_QUOT_MAJOR] = major
         row[GENROU_QUOT_RATIO] = ratio
@@ -230,21 +243,26 @@ def _genrou_algebra(x, p, i, rot, v):
     i_dq = 1j * i_net * rot.conjugate()
     i_d = i_dq.real
     i_q = i_dq.imag
-    sat = scaled_quadratic(magnitude(complex(psi_d, psi_q)), p[i, GENROU_SAT_A_PU],
-                           p[i, GENROU_SAT_B])
+    eqp = x[i, GENROU_EQP_PU]
+    if p[i, GENROU_SAT_ON_EQP] != 0.0:  # GENSAL: E'q*S(E'q), d axis only (g_qd = 0)
+        sat = scaled_quadratic(eqp, p[i, GENROU_SAT_A_PU], p[i, GENROU_SAT_B])
+        sat_d = eqp * sat
+    else:
+        sat = scaled_quadratic(magnitude(complex(psi_d, psi_q)), p[i, GENROU_SAT_A_PU],
+                               p[i, GENROU_SAT_B])
+        sat_d = psi_d * sat
     te = psi_d * i_q - psi_q * i_d
     xd = p[i, GENROU_XD_PU]
     xq = p[i, GENROU_XQ_PU]
     xdp = p[i, GENROU_XDP_PU]
     xqp = p[i, GENROU_XQP_PU]
     xl = p[i, GENROU_XL_PU]
-    eqp = x[i, GENROU_EQP_PU]
     edp = x[i, GENROU_EDP_PU]
     gamma_d = p[i, GENROU_GAMMA_D]
     gamma_q = p[i, GENROU_GAMMA_Q]
     g_qd = p[i, GENROU_G_QD]
     xadifd = (eqp + (xd - xdp) * (i_d + gamma_d * (eqp - x[i, GENROU_PSIKD_PU] - (xdp - xl) * i_d))
-              + psi_d * sat)
+              + sat_d)
     # -psi''_q is E''_d: the q-axis saturation acts on it, scaled by g_qd.
     xaqi1q = (edp - (xq - xqp) * (i_q - gamma_q * (edp - x[i, GENROU_PSIKQ_PU] + (xqp - xl) * i_q))
               - psi_q * g_qd * sat)
@@ -356,7 +374,12 @@ def genrou_init(p, v0, s0_sys, base_mva):
         x0[i, GENROU_EDP_PU] = edp0
         x0[i, GENROU_PSIKD_PU] = eqp0 - (xdp - xl) * i_d0
         x0[i, GENROU_PSIKQ_PU] = edp0 + (xqp - xl) * i_q0
-        efd0[i] = (1.0 + sat0) * psi_dq.real + (xd - xpp) * i_d0
+        if p[i, GENROU_SAT_ON_EQP] != 0.0:  # GENSAL: E'q0 (1 + S(E'q0)) + (Xd - X'd) Id0
+            efd0[i] = (eqp0 * (1.0 + scaled_quadratic(eqp0, p[i, GENROU_SAT_A_PU],
+                                                      p[i, GENROU_SAT_B]))
+                       + (xd - xdp) * i_d0)
+        else:
+            efd0[i] = (1.0 + sat0) * psi_dq.real + (xd - xpp) * i_d0
         pm0[i] = (psi0 * i_t.conjugate()).real
     return x0, efd0, pm0
 

@@ -4,7 +4,10 @@ the status codes, the state layout and the handle Python passes to compiled code
 
 The engine is three modules: this record, the network solution (``safeshed.sim.network``)
 and the time integration with its events (``safeshed.sim.integrator``). The model families'
-equations are in ``machines``, ``exciters``, ``governors`` and ``acmotor``.
+equations are in ``machines``, ``exciters``, ``governors`` and ``acmotor``. A model that is a
+special case of one of them has its own module and runs in its kernels, as rows of its table:
+GENSAL in GENROU's (``gensal``), EXDC1 in IEEET1's (``exdc1``), WSIEG1 in IEEEG1's (``wsieg1``);
+``safeshed.sim.assemble`` registers which model packs into which table.
 """
 
 from __future__ import annotations
