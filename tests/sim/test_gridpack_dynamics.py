@@ -16,6 +16,7 @@ import yaml
 
 from safeshed.case.build import make_case
 from safeshed.case.dynamics import EXDC1_PARAMS, GENSAL_PARAMS, GOVERNOR_PARAMS
+from safeshed.export.psse import dyr_text
 from safeshed.sim import exciters as ex
 from safeshed.sim import integrator as ig
 from safeshed.sim import model as md
@@ -126,3 +127,14 @@ def test_a_bus4_fault_is_ridden_through_with_the_exciters_at_their_ceiling(sim):
     efd0 = tr.efd_pu[0]
     assert (tr.efd_pu.max(axis=0) > efd0 + 0.05).all()
     assert tr.efd_pu.max() < 1.0 / 0.1
+
+
+def test_the_dyr_writer_gives_back_the_records(sim):
+    """safeshed export-psse writes the three models' records as GridPACK's file has them."""
+    records = [r.split() for r in dyr_text(sim.case, motors_as_static=True).split("/")
+               if r.strip()]
+    for model in DYR:
+        mine = [r for r in records if r[1] == f"'{model}'"]
+        assert [int(r[0]) for r in mine] == list(range(30, 40))
+        for r in mine:
+            assert r[2] == "'1'" and [float(v) for v in r[3:]] == _dyr(model)
