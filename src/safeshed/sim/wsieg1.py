@@ -38,6 +38,10 @@ from its end segments), GridPACK ``wsieg1.cpp``. Not modelled, and refused where
 matter: ERR (OpenIPSL and the PSS/E description differ on it), DB2 (a backlash needs a
 discrete memory state), IBLOCK other than 0. GridPACK's table reader fills only its first
 point (``yin[0]`` five times); its 39-bus case has no table, DB1 = DB2 = 0 and IBLOCK = 0.
+GridPACK also widens a valve limit the initial point violates to GV0 + 0.1 (PMAX, PMIN; and
+compares GV0 with the rate limits UO, UC alike), where the simulator widens it to GV0 with a
+warning (docs/models.md section 5, PowerWorld's rule): in GridPACK's 39-bus case unit 31, the
+swing, starts above PMAX = 1.01 and keeps 0.1 pu of headroom there, none here.
 """
 
 from __future__ import annotations
