@@ -1,0 +1,172 @@
+"""GridPACK against safeshed, model by model (issue 23 part 4); not run by CI.
+
+usage: PYTHONPATH=src python tests/peer/gridpack/compare.py DSF_X WORK_DIR [--data]
+
+For each configuration of CONFIGS: the case varied alike for both simulators
+(safeshed.export.gridpack_run.variant), GridPACK's inputs written and dsf.x run in
+WORK_DIR/<name>, the same fault in safeshed, and the largest |V| difference over every bus
+after clearing (where and when), both as simulated and after alignment (each simulator's
+own drift before the fault subtracted bus by bus: GridPACK starts from its power flow
+without an exact dynamic equilibrium). Writes tests/data/gridpack/findings.csv (the table
+docs/simulator.md quotes); with --data also the trajectories of DATA_RUNS with their inputs
+(tests/data/gridpack/<name>/), which tests/export/test_gridpack_peer.py compares against.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from safeshed.case.build import make_case
+from safeshed.config import read_config
+from safeshed.export.gridpack_run import (
+    DATA_RUNS,
+    GRIDPACK_COMMIT,
+    difference,
+    read_output,
+    run_gridpack,
+    variant,
+    write_inputs,
+)
+from safeshed.sim.simulator import Fault, Simulator
+
+ROOT = Path(__file__).resolve().parents[3]
+DATA = ROOT / "tests" / "data" / "gridpack"
+
+# name: (variant switches, safeshed settings changes, GridPACK switches, fault bus, duration)
+NOGOV = dict(governors=False)
+STATIC = dict(motors=False)
+MOTORS = dict(motors=True)
+CONFIGS = {
+    # every machine classical: the network, the swing equation and the fault
+    "classical": (dict(classical=True), STATIC, {}, 4, 0.15),
+    # GENROU without saturation, constant Efd; with and without GridPACK's MBASE rule
+    "genrou_nosat": (dict(NOGOV, exciters=False, saturation=False), STATIC, {}, 4, 0.15),
+    "genrou_nosat_mbase": (dict(NOGOV, exciters=False, saturation=False, gridpack_mbase=True),
+                           STATIC, {}, 4, 0.15),
+    # + IEEET1
+    "exc_nosat_mbase": (dict(NOGOV, saturation=False, gridpack_mbase=True), STATIC, {}, 4,
+                        0.15),
+    # + GENROU saturation (each simulator its own)
+    "exc_mbase": (dict(NOGOV, gridpack_mbase=True), STATIC, {}, 4, 0.15),
+    # the issue's configuration: the default case without governors, motors static
+    "no_gov": (NOGOV, STATIC, {}, 4, 0.15),
+    "no_gov_torque": (NOGOV, dict(motors=False, swing_equation="torque"), {}, 4, 0.15),
+    # motors on (the whole record as motor)
+    "motors": (NOGOV, MOTORS, MOTORS, 4, 0.15),
+    "motors_mbase": (dict(NOGOV, gridpack_mbase=True), MOTORS, MOTORS, 4, 0.15),
+    "motors_mbase_nosat": (dict(NOGOV, gridpack_mbase=True, saturation=False), MOTORS, MOTORS,
+                           4, 0.15),
+}
+HORIZON_S = 5.0
+EVERY = 2  # data files keep every second step (10 ms)
+
+
+def at_1_35(gp, tr, end_s, step_s):
+    """Buses 4 and 7 in both, 1.35 s after clearing (the issue's numbers)."""
+    k = round((end_s + 1.35) / step_s)
+    i = int(np.flatnonzero(np.round(gp["t_s"] / step_s) == k)[0])
+    out = {}
+    for b in (4, 7):
+        out[f"v{b}_gridpack_1.35s_pu"] = round(float(gp["v_pu"][i, list(gp["bus"]).index(b)]),
+                                               4)
+        out[f"v{b}_safeshed_1.35s_pu"] = round(float(tr.v_of(b)[k]), 4)
+    return out
+
+
+def run_both(base, sim, dsf_x, folder, *, switches, changes, motors, bus, duration_s,
+             horizon_s):
+    case = variant(base, **switches)
+    xml = write_inputs(case, folder, fault_bus=bus, fault_start_s=sim.fault_start_s,
+                       fault_duration_s=duration_s, horizon_s=horizon_s, step_s=sim.step_s,
+                       motors=motors)
+    gp = run_gridpack(dsf_x, xml)
+    settings = sim.with_(horizon_s=horizon_s, motors=motors, **changes)
+    tr = Simulator(case, settings).simulate(Fault(bus, duration_s, sim.fault_start_s))
+    end_s = sim.fault_start_s + duration_s
+    diff = difference(gp, tr.t_s, tr.bus, tr.v_pu, start_s=sim.fault_start_s, end_s=end_s,
+                      step_s=sim.step_s)
+    return gp, tr, diff
+
+
+def write_voltages(source: Path, target: Path, every: int) -> None:
+    """GridPACK's CSV reduced to the bus voltages, every ``every``-th step, 1e-6 pu."""
+    lines = source.read_text().splitlines()
+    header = lines[0].split(",")
+    keep = [0] + [k for k, h in enumerate(header) if h.startswith("v")]
+    rows = [",".join(header[k] for k in keep)]
+    for n, line in enumerate(lines[1:], start=1):
+        if n % every:
+            continue
+        values = line.split(",")
+        rows.append(",".join([values[0]] + [f"{float(values[k]):.6f}" for k in keep[1:]]))
+    target.write_text("\n".join(rows) + "\n")
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("dsf_x")
+    parser.add_argument("work")
+    parser.add_argument("--data", action="store_true")
+    parser.add_argument("--only", nargs="*")
+    args = parser.parse_args(argv)
+    config = read_config([ROOT / "config" / "config.yaml"])
+    base = make_case(config)
+    sim = config.simulation
+    rows = []
+    for name, (switches, changes, gp_switches, bus, duration_s) in CONFIGS.items():
+        if args.data or (args.only and name not in args.only):
+            continue
+        motors = gp_switches.get("motors", False)
+        changes = {k: v for k, v in changes.items() if k != "motors"}
+        gp, tr, diff = run_both(base, sim, args.dsf_x, Path(args.work) / name,
+                                switches=switches, changes=changes, motors=motors, bus=bus,
+                                duration_s=duration_s, horizon_s=HORIZON_S)
+        row = {"config": name, "fault_bus": bus, "duration_s": duration_s, **diff,
+               **at_1_35(gp, tr, sim.fault_start_s + duration_s, sim.step_s)}
+        print(row, flush=True)
+        rows.append(row)
+    if rows and not args.only:
+        with (DATA / "findings.csv").open("w", newline="") as handle:
+            handle.write(f"# GridPACK {GRIDPACK_COMMIT}; tests/peer/gridpack/compare.py; "
+                         f"{sim.step_s} s steps, {HORIZON_S} s\n")
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    if args.data:
+        measured = {}
+        for name, run in DATA_RUNS.items():
+            folder = Path(args.work) / f"data_{name}"
+            _, _, diff = run_both(base, sim, args.dsf_x, folder, switches=run["variant"],
+                                  changes=run["settings"], motors=run["motors"],
+                                  bus=run["fault_bus"], duration_s=run["duration_s"],
+                                  horizon_s=run["horizon_s"])
+            target = DATA / name
+            target.mkdir(parents=True, exist_ok=True)
+            for f in ("case.raw", "case.dyr", "input.xml"):
+                shutil.copy(folder / f, target / f)
+            write_voltages(folder / "voltages.csv", target / "voltages.csv", EVERY)
+            # the measured difference against the stored (reduced) data, as the test sees it
+            gp = read_output(target / "voltages.csv")
+            settings = sim.with_(horizon_s=run["horizon_s"], motors=run["motors"],
+                                 **run["settings"])
+            tr = Simulator(variant(base, **run["variant"]), settings).simulate(
+                Fault(run["fault_bus"], run["duration_s"], sim.fault_start_s))
+            diff = difference(gp, tr.t_s, tr.bus, tr.v_pu, start_s=sim.fault_start_s,
+                              end_s=sim.fault_start_s + run["duration_s"], step_s=sim.step_s)
+            print(name, diff, flush=True)
+            measured[name] = diff
+        (DATA / "runs.json").write_text(json.dumps(
+            {"gridpack_commit": GRIDPACK_COMMIT, "made_by": "tests/peer/gridpack/compare.py --data",
+             "stored_every_steps": EVERY, "runs": measured}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
