@@ -225,9 +225,14 @@ def write_inputs(case: Case, folder: str | Path, *, fault_bus: int, fault_start_
     net = case.network
     write_raw(case, folder / "case.raw", motors_as_static=not motors)
     dyr = gridpack_dyr(case, motors=motors, ac_perc=ac_perc)
+    # GridPACK counts the steps of each interval between events by truncation,
+    # (int)((t_next - t) / h) (DSFullApp::solvePreInitialize): 0.15 / 0.005 gives 29 steps, a
+    # fault 5 ms short. A thousandth of a step past each event time gives the intended counts.
+    eps_s = 1e-3 * step_s
     xml = input_xml(raw_name="case.raw", dyr_name="case.dyr",
-                    fault=fault_branch(case, fault_bus), start_s=fault_start_s,
-                    end_s=fault_start_s + fault_duration_s, horizon_s=horizon_s,
+                    fault=fault_branch(case, fault_bus), start_s=fault_start_s + eps_s,
+                    end_s=fault_start_s + fault_duration_s + 2.0 * eps_s,
+                    horizon_s=horizon_s + 3.0 * eps_s,
                     step_s=step_s, buses=[int(b) for b in net.bus],
                     generators=[(int(net.bus[b]), str(g))
                                 for b, g in zip(net.gen_bus, net.gen_id, strict=True)],
@@ -291,9 +296,9 @@ def difference(gp: dict, t_s: np.ndarray, bus: np.ndarray, v_pu: np.ndarray, *,
     is the pre-clearing value and is left out), over every bus:
 
     * ``raw``: the voltages as simulated;
-    * ``aligned``: each simulator's voltages minus its own value one step before the fault,
-      bus by bus (GridPACK's initialisation leaves it a few thousandths of a pu off its power
-      flow by then; safeshed's is exact to 1e-10).
+    * ``aligned``: each simulator's voltages minus its own value at GridPACK's last row
+      before the fault, bus by bus (GridPACK's initialisation leaves it a few ten-thousandths
+      of a pu off its power flow by then; safeshed's is exact to 1e-10).
 
     Returns ``pre_fault_drift_pu`` (GridPACK's largest |V| change from its first step to
     the fault) and, for ``raw`` and ``aligned``, the largest difference (``*_max_dv_pu``), its
@@ -306,11 +311,11 @@ def difference(gp: dict, t_s: np.ndarray, bus: np.ndarray, v_pu: np.ndarray, *,
     v_gp = gp["v_pu"][keep][:, columns]
     v_ss = v_pu[k_gp]
     k_start, k_end = round(start_s / step_s), round(end_s / step_s)
-    before = k_gp == k_start - 1  # one step before the fault, in both
-    if not before.any():
-        raise ValueError("the GridPACK run has no row a step before the fault")
-    pre_gp = v_gp[before][0]
-    pre_ss = v_pu[k_start - 1]
+    before = np.flatnonzero(k_gp < k_start)  # GridPACK's last row before the fault
+    if not len(before):
+        raise ValueError("the GridPACK run has no row before the fault")
+    pre_gp = v_gp[before[-1]]
+    pre_ss = v_pu[k_gp[before[-1]]]
     after = k_gp > k_end
     t_after = k_gp[after] * step_s - end_s
     out = {"pre_fault_drift_pu": float(np.abs(pre_gp - v_gp[0]).max())}
@@ -321,11 +326,3 @@ def difference(gp: dict, t_s: np.ndarray, bus: np.ndarray, v_pu: np.ndarray, *,
                     f"{name}_after_clearing_s": round(float(t_after[i]), 6)})
     return out
 
-
-# Runs kept under tests/data/gridpack/<name>/ (inputs and GridPACK's voltages), made by
-# tests/peer/gridpack/compare.py --data on faults no test tunes to, and the bound on the
-# aligned difference (``difference``) tests/export/test_gridpack_peer.py asserts where the
-# two simulators should agree: the largest difference measured plus a margin (about 1.5
-# times, at least 0.001 pu), set from the measurement and never widened to pass. None: a
-# known disagreement (docs/simulator.md), kept as evidence, with its measured size.
-DATA_RUNS: dict[str, dict] = {}

@@ -26,7 +26,6 @@ import numpy as np
 from safeshed.case.build import make_case
 from safeshed.config import read_config
 from safeshed.export.gridpack_run import (
-    DATA_RUNS,
     GRIDPACK_COMMIT,
     difference,
     read_output,
@@ -63,6 +62,31 @@ CONFIGS = {
     "motors_mbase": (dict(NOGOV, gridpack_mbase=True), MOTORS, MOTORS, 4, 0.15),
     "motors_mbase_nosat": (dict(NOGOV, gridpack_mbase=True, saturation=False), MOTORS, MOTORS,
                            4, 0.15),
+    # + GridPACK's motor choices that safeshed offers: q0 rule b, logic once per step
+    "motors_mbase_q0b_perstep": (dict(NOGOV, gridpack_mbase=True),
+                                 dict(MOTORS, q0_rule="b", motor_logic="per_step"), MOTORS,
+                                 4, 0.15),
+    "motors_mbase_nosat_q0b_perstep": (dict(NOGOV, gridpack_mbase=True, saturation=False),
+                                       dict(MOTORS, q0_rule="b", motor_logic="per_step"),
+                                       MOTORS, 4, 0.15),
+}
+# Runs kept under tests/data/gridpack/<name>/ (inputs and GridPACK's voltages) for
+# tests/export/test_gridpack_peer.py, on faults no test tunes to: three configurations where
+# the simulators should agree, and two known disagreements kept as evidence
+# (docs/simulator.md). Written to runs.json with what was measured.
+DATA_RUNS = {
+    "classical_bus16": dict(variant=dict(classical=True), settings={}, motors=False,
+                            fault_bus=16, duration_s=0.10, horizon_s=5.0),
+    "genrou_nosat_mbase_bus21": dict(
+        variant=dict(governors=False, exciters=False, saturation=False, gridpack_mbase=True),
+        settings={}, motors=False, fault_bus=21, duration_s=0.12, horizon_s=5.0),
+    "exc_nosat_mbase_bus15": dict(
+        variant=dict(governors=False, saturation=False, gridpack_mbase=True), settings={},
+        motors=False, fault_bus=15, duration_s=0.10, horizon_s=5.0),
+    "exc_mbase_bus15": dict(variant=dict(governors=False, gridpack_mbase=True), settings={},
+                            motors=False, fault_bus=15, duration_s=0.10, horizon_s=5.0),
+    "no_gov_bus15": dict(variant=dict(governors=False), settings={}, motors=False,
+                         fault_bus=15, duration_s=0.10, horizon_s=5.0),
 }
 HORIZON_S = 5.0
 EVERY = 2  # data files keep every second step (10 ms)
@@ -163,8 +187,10 @@ def main(argv: list[str]) -> int:
             print(name, diff, flush=True)
             measured[name] = diff
         (DATA / "runs.json").write_text(json.dumps(
-            {"gridpack_commit": GRIDPACK_COMMIT, "made_by": "tests/peer/gridpack/compare.py --data",
-             "stored_every_steps": EVERY, "runs": measured}, indent=1) + "\n")
+            {"gridpack_commit": GRIDPACK_COMMIT,
+             "made_by": "tests/peer/gridpack/compare.py --data",
+             "stored_every_steps": EVERY, "configurations": DATA_RUNS, "measured": measured},
+            indent=1) + "\n")
     return 0
 
 

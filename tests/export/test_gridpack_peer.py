@@ -1,0 +1,101 @@
+"""safeshed against GridPACK's dsf.x (issue 23 part 4), on the runs of tests/data/gridpack.
+
+GridPACK is not needed: the data were made by tests/peer/gridpack/compare.py --data with
+GridPACK at GRIDPACK_COMMIT (built by tests/peer/gridpack/build.sh). Here: the inputs the
+driver writes today are the committed ones (so the data stay tied to the code), and the
+aligned |V| difference after clearing is within each run's bound (docs/simulator.md), or,
+for a known disagreement, as large as measured.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from safeshed.case.build import make_case
+from safeshed.export.gridpack_run import (
+    GRIDPACK_COMMIT,
+    difference,
+    gridpack_dyr,
+    read_output,
+    variant,
+    write_inputs,
+)
+from safeshed.sim.simulator import Fault, Simulator
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "gridpack"
+RUNS = json.loads((DATA / "runs.json").read_text())
+CONFIGURATIONS = RUNS["configurations"]  # as tests/peer/gridpack/compare.py ran them
+
+# Bound on the aligned |V| difference after clearing where the two should agree: the
+# difference measured (runs.json, docs/simulator.md) plus about half again, set from the
+# measurement, never widened to pass. None: a known disagreement kept as evidence
+# (docs/simulator.md, findings 1 and 2), which must stay over twice the largest bound.
+BOUNDS_PU = {
+    "classical_bus16": 0.008,  # measured 0.0053 pu
+    "genrou_nosat_mbase_bus21": 0.008,  # measured 0.0054 pu
+    "exc_nosat_mbase_bus15": 0.008,  # measured 0.0052 pu
+    "exc_mbase_bus15": None,  # GENROU saturation, each its own form: 0.0208 pu
+    "no_gov_bus15": None,  # without GridPACK's MBASE rule in safeshed: 0.0178 pu
+}
+
+
+@pytest.fixture(scope="module")
+def case(project_config):
+    return make_case(project_config)
+
+
+def _run_case(case, run):
+    return variant(case, **run["variant"])
+
+
+def test_dyr_has_one_record_per_line_and_the_motor_share(case):
+    text = gridpack_dyr(variant(case, governors=False), motors=True, ac_perc=1.0)
+    lines = text.splitlines()
+    assert all(line.endswith(" /") and line.count("/") == 1 for line in lines)
+    motors = [line for line in lines if "'USRLOD'" in line]
+    assert len(motors) == sum(str(k) == "motor" for k in case.network.load_kind)
+    # 4 + 7 header tokens, 35 CONs, then AC_PERC
+    assert all(len(m.split(", ")) == 47 and m.split(", ")[-1] == "1.0 /" for m in motors)
+    assert not any("'IEEEG1'" in line or "'IEESGO'" in line for line in lines)
+    static = gridpack_dyr(case, motors=False)
+    assert "'USRLOD'" not in static and "'IEESGO'" in static
+
+
+def test_the_data_record_the_gridpack_commit():
+    assert RUNS["gridpack_commit"] == GRIDPACK_COMMIT
+    assert set(RUNS["measured"]) == set(CONFIGURATIONS) == set(BOUNDS_PU)
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGURATIONS))
+def test_committed_inputs_are_what_the_driver_writes(case, project_config, name, tmp_path):
+    run = CONFIGURATIONS[name]
+    sim = project_config.simulation
+    write_inputs(_run_case(case, run), tmp_path, fault_bus=run["fault_bus"],
+                 fault_start_s=sim.fault_start_s, fault_duration_s=run["duration_s"],
+                 horizon_s=run["horizon_s"], step_s=sim.step_s, motors=run["motors"])
+    for f in ("case.raw", "case.dyr", "input.xml"):
+        assert (tmp_path / f).read_text() == (DATA / name / f).read_text(), f
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGURATIONS))
+def test_safeshed_against_gridpack(case, project_config, name):
+    run = CONFIGURATIONS[name]
+    sim = project_config.simulation
+    settings = sim.with_(horizon_s=run["horizon_s"], motors=run["motors"], **run["settings"])
+    tr = Simulator(_run_case(case, run), settings).simulate(
+        Fault(run["fault_bus"], run["duration_s"], sim.fault_start_s))
+    gp = read_output(DATA / name / "voltages.csv")
+    diff = difference(gp, tr.t_s, tr.bus, tr.v_pu, start_s=sim.fault_start_s,
+                      end_s=sim.fault_start_s + run["duration_s"], step_s=sim.step_s)
+    # what docs/simulator.md quotes is what this measures
+    assert diff["aligned_max_dv_pu"] == pytest.approx(
+        RUNS["measured"][name]["aligned_max_dv_pu"], rel=0.02, abs=1e-5), diff
+    if BOUNDS_PU[name] is not None:
+        assert diff["aligned_max_dv_pu"] < BOUNDS_PU[name], diff
+    else:
+        # a known disagreement: far outside what the agreeing configurations reach
+        bounds = [b for b in BOUNDS_PU.values() if b is not None]
+        assert diff["aligned_max_dv_pu"] > 2 * max(bounds), diff
