@@ -43,7 +43,8 @@ for f in src/partition/parmetis/parmetis_graph_wrapper.hpp \
 done
 
 # 4. dsf_main.cpp writes bus voltage trajectories (patch kept beside this script).
-patch -d "$out" -p1 -N < "$here/dsf_main_voltages.patch" || true
+main_cpp="$out/src/applications/dynamic_simulation_full_y/dsf_main.cpp"
+grep -q "safeshed patch" "$main_cpp" || patch -d "$out" -p1 < "$here/dsf_main_voltages.patch"
 
 # 5. Configure and build only the application.
 mkdir -p "$out/src/build"
