@@ -137,7 +137,8 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
         cst, state = am.init_acmotor(motor_par, float(net.load_p_mw[r]),
                                      float(net.load_q_mvar[r]), float(abs(v0[net.load_bus[r]])),
                                      base, settings.q0_rule, settings.b_restall,
-                                     settings.motor_logic == "convergent")
+                                     settings.motor_logic == "convergent",
+                                     settings.contactor_rule)
         mo_cst.append(cst)
         mo_state.append(state)
         mo_bus.append(int(net.load_bus[r]))

@@ -71,9 +71,6 @@ class Simulator:
         self.case = case
         self.settings = settings
         self.model, self.layout = assemble(case, settings)
-        # assemble hands init_acmotor the other motor choices; this one is set here (a
-        # column of the constants), so that the motor rows take it before any solution
-        am.set_contactor_rule(self.model.mo_cst, settings.contactor_rule)
         nw.machine_injections(self.model)
         if not ig.resolve(self.model):
             raise RuntimeError("the initial network solution failed")
