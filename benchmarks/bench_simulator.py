@@ -23,9 +23,9 @@ from numba import njit
 
 from safeshed.case.build import make_case
 from safeshed.config import read_config
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim import integrator as ig
 from safeshed.sim import network as nw
-from safeshed.sim.settings import SimulationSettings
 from safeshed.sim.simulator import Fault, Simulator
 
 

@@ -212,7 +212,7 @@ feasibility:
   bisections: 7
 
 # Sensitivity of the evaluation faults' results to the modelling choices, one at a time
-# (safeshed.eval.sensitivity.VARIANTS): no control, critical clearing time, max_shed and
+# (safeshed.settings.sensitivity.VARIANTS): no control, critical clearing time, max_shed and
 # the feasibility search under each.
 sensitivity:
   variants: all

@@ -414,7 +414,7 @@ faults lose synchronism without control:
 == Sensitivity to the modelling choices
 
 Each variant changes one documented modelling choice of this configuration
-(`safeshed.eval.sensitivity.VARIANTS`) and reruns the evaluation faults: no control, the
+(`safeshed.settings.sensitivity.VARIANTS`) and reruns the evaluation faults: no control, the
 critical clearing time (up to #seconds(C.sensitivity.cct_max_s)), the #name("max_shed") and
 #if C.sensitivity.feasibility [the search above] else [no search (`sensitivity.feasibility` is off)].
 A margin is the worst margin to the envelope in pu (at or above zero: met); "--", a run that

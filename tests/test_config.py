@@ -39,7 +39,7 @@ def test_the_default_configuration_is_valid():
 
 
 def test_typed_sections_hold_the_files_values():
-    from safeshed.case.tables import read_yaml
+    from safeshed.yamlfile import read_yaml
 
     raw = read_yaml(DEFAULT)
     config = cfg.read_config([DEFAULT])
@@ -301,7 +301,7 @@ def test_a_method_has_its_seeds_tasks_and_environment(tmp_path):
 
 def test_the_control_step_method_is_the_sensitivity_variant():
     """sars_step005 trains under the sensitivity study's control_step_0.05 settings."""
-    from safeshed.eval.sensitivity import VARIANTS
+    from safeshed.settings.sensitivity import VARIANTS
 
     variant = next(v for v in VARIANTS if v.name == "control_step_0.05")
     config = cfg.read_config([DEFAULT])

@@ -75,7 +75,7 @@ def check_outputs(args: argparse.Namespace, suffixes: dict[str, tuple[str, ...]]
 
 
 def _check_buses(case, flag: str, buses: Sequence[int]) -> None:
-    from safeshed.case.spec import check_bus
+    from safeshed.settings.case import check_bus
 
     for bus in buses:
         check_bus(case.network.bus, bus, field=flag)

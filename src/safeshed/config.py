@@ -3,8 +3,10 @@
 YAML files are merged as Snakemake merges ``--configfile`` (later files win, key by key),
 checked against ``workflow/schemas/config.schema.yaml`` (no unknown keys anywhere), every
 number finite, then against the rules between keys, and turned into a frozen ``Config`` of
-the settings dataclasses. Each error is an InputError naming where the bad value came from
-(the file, or the command-line argument, that set it last), the key and the value.
+the settings dataclasses (safeshed.settings and safeshed.envelope, the layer below this
+module: it imports nothing of the case, the simulator, the learning or the evaluation). Each
+error is an InputError naming where the bad value came from (the file, or the command-line
+argument, that set it last), the key and the value.
 """
 
 from __future__ import annotations
@@ -19,8 +21,17 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from safeshed.case.tables import read_yaml
+from safeshed.envelope import Envelope
 from safeshed.errors import InputError
+from safeshed.settings.ars import ARSArgs
+from safeshed.settings.case import CaseSpec, parse_case_spec
+from safeshed.settings.environment import EnvironmentSettings, Task, environment_steps
+from safeshed.settings.feasibility import FeasibilitySettings
+from safeshed.settings.reward import RewardSpec
+from safeshed.settings.sensitivity import SensitivitySettings
+from safeshed.settings.simulation import SimulationSettings, parse_settings
+from safeshed.settings.uvls import UVLSStage
+from safeshed.yamlfile import read_yaml
 
 DEFAULT_CONFIG = Path("config/config.yaml")
 SCHEMA = Path("workflow/schemas/config.schema.yaml")
@@ -174,7 +185,7 @@ class ParallelSettings:
 class MethodSettings:
     """A ``methods`` entry: its ARS settings and what it changes of the run for itself."""
 
-    args: Any  # safeshed.rl.ars.ARSArgs with seed 0; None when the mapping had no ars section
+    args: ARSArgs | None  # with seed 0; None when the mapping had no ars section
     tasks: str  # "all" training tasks, or the "feasible" ones (the feasibility table's)
     environment: tuple  # (key, value) of its keys of the environment section (): the run's
     seeds: tuple[int, ...] | None  # None: the top-level seeds
@@ -193,22 +204,22 @@ class Config:
 
     source: str  # the files (or "the workflow's configuration") it came from, for errors
     data_json: str  # the checked mapping, as JSON: what hashes and provenance record
-    case: Any = None  # safeshed.case.spec.CaseSpec
-    simulation: Any = None  # safeshed.sim.settings.SimulationSettings
-    envelope: Any = None  # safeshed.studies.report.Envelope
-    reward: Any = None  # safeshed.rl.reward.RewardSpec
-    environment: Any = None  # safeshed.rl.env.EnvironmentSettings
-    training_tasks: tuple | None = None  # of safeshed.rl.env.Task
-    evaluation_tasks: tuple | None = None
+    case: CaseSpec | None = None
+    simulation: SimulationSettings | None = None
+    envelope: Envelope | None = None
+    reward: RewardSpec | None = None
+    environment: EnvironmentSettings | None = None
+    training_tasks: tuple[Task, ...] | None = None
+    evaluation_tasks: tuple[Task, ...] | None = None
     grid_durations_s: tuple[float, ...] | None = None
-    uvls_stages: tuple | None = None  # of safeshed.eval.uvls.UVLSStage
-    ars: Any = None  # safeshed.rl.ars.ARSArgs of the ars section (seed 0, no method's keys)
-    methods: tuple | None = None  # (method, its MethodSettings) of each method
+    uvls_stages: tuple[UVLSStage, ...] | None = None
+    ars: ARSArgs | None = None  # of the ars section (seed 0, no method's keys)
+    methods: tuple[tuple[str, MethodSettings], ...] | None = None  # (method, its settings)
     seeds: tuple[int, ...] | None = None
     parallel: ParallelSettings | None = None
     evaluation: EvaluationSettings | None = None
-    feasibility: Any = None  # safeshed.eval.feasibility.FeasibilitySettings
-    sensitivity: Any = None  # safeshed.eval.sensitivity.SensitivitySettings
+    feasibility: FeasibilitySettings | None = None
+    sensitivity: SensitivitySettings | None = None
     origins: tuple = ()  # (key path, the layer that set it) of every key
 
     def as_dict(self) -> dict:
@@ -451,8 +462,6 @@ def _typed(data: dict, source: str) -> Config:
     is left to check are the rules within a section that the schema cannot say."""
     fields: dict[str, Any] = {}
     if "case" in data:
-        from safeshed.case.spec import parse_case_spec
-
         spec = parse_case_spec(data["case"])
         if not spec.tables_dir.is_dir():
             raise InputError(f"is not a folder (a relative path is taken from the project "
@@ -460,22 +469,14 @@ def _typed(data: dict, source: str) -> Config:
                              field="case.tables_dir", value=str(spec.tables_dir))
         fields["case"] = spec
     if "simulation" in data:
-        from safeshed.sim.settings import parse_settings
-
         fields["simulation"] = parse_settings(data["simulation"])
     if "envelope" in data:
-        from safeshed.studies.report import Envelope
-
         fields["envelope"] = Envelope.from_section(data["envelope"])
     if "reward" in data:
-        from safeshed.rl.reward import RewardSpec
-
         fields["reward"] = RewardSpec(**{k: float(v) for k, v in data["reward"].items()})
     if "environment" in data:
         fields["environment"] = _environment(data["environment"], fields.get("simulation"))
     if "faults" in data:
-        from safeshed.rl.env import Task
-
         faults = data["faults"]
         fields["training_tasks"] = tuple(Task(b, float(d)) for b in faults["training"]["buses"]
                                          for d in faults["training"]["durations_s"])
@@ -483,13 +484,9 @@ def _typed(data: dict, source: str) -> Config:
                                            for f in faults["evaluation"])
         fields["grid_durations_s"] = tuple(map(float, faults["grid"]["durations_s"]))
     if "baselines" in data:
-        from safeshed.eval.uvls import UVLSStage
-
         fields["uvls_stages"] = tuple(UVLSStage(**{k: float(v) for k, v in stage.items()})
                                       for stage in data["baselines"]["uvls"]["stages"])
     if "ars" in data:
-        from safeshed.rl.ars import ARSArgs
-
         base = ARSArgs(**{**data["ars"], "hidden": tuple(data["ars"]["hidden"])})
         base.check()
         fields["ars"] = base
@@ -518,22 +515,17 @@ def _typed(data: dict, source: str) -> Config:
     if "evaluation" in data:
         fields["evaluation"] = EvaluationSettings(**data["evaluation"])
     if "feasibility" in data:
-        from safeshed.eval.feasibility import FeasibilitySettings
-
         fields["feasibility"] = FeasibilitySettings.from_section(
             data["feasibility"], data.get("environment", {}).get("max_shed_per_step"))
     if "sensitivity" in data:
-        from safeshed.eval.sensitivity import SensitivitySettings
-
         fields["sensitivity"] = SensitivitySettings.from_section(data["sensitivity"])
     return Config(source=source, data_json=json.dumps(data, sort_keys=True), **fields)
 
 
-def _environment(section: Mapping, simulation: Any):
+def _environment(section: Mapping, simulation: SimulationSettings | None
+                 ) -> EnvironmentSettings:
     """EnvironmentSettings of a checked ``environment`` section; with the simulation settings,
     also the rule between them: samples and control steps fall on integration steps."""
-    from safeshed.rl.env import EnvironmentSettings, environment_steps
-
     settings = EnvironmentSettings(
         control_step_s=float(section["control_step_s"]), sample_s=float(section["sample_s"]),
         history=section["history"], max_shed_per_step=float(section["max_shed_per_step"]))

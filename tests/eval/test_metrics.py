@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from safeshed.envelope import Envelope
 from safeshed.eval.episodes import Run
 from safeshed.eval.metrics import envelope_margin_pu, run_metrics
 from safeshed.eval.stats import fraction_interval, mean_interval
 from safeshed.rl.env import Task
 from safeshed.sim.simulator import Trajectory
-from safeshed.studies.report import Envelope
 
 ENVELOPE = Envelope((0.0, 0.33, 0.5, 1.5), (0.7, 0.8, 0.9, 0.95))
 H = 0.005

@@ -9,14 +9,9 @@ from safeshed.case.build import make_case
 from safeshed.errors import InputError
 from safeshed.eval.evaluate import metrics_table, run_controller
 from safeshed.eval.metrics import envelope_margin_pu
-from safeshed.eval.sensitivity import (
-    VARIANTS,
-    Variant,
-    sensitivity_table,
-    variant_config,
-    variant_of,
-)
+from safeshed.eval.sensitivity import sensitivity_table, variant_config
 from safeshed.rl.env import env_from_config
+from safeshed.settings.sensitivity import VARIANTS, Variant, variant_of
 from safeshed.sim.simulator import Simulator
 from safeshed.studies.stability import critical_clearing_time
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
+from safeshed.envelope import Envelope
 from safeshed.errors import InputError
 from safeshed.eval.summary import (
     claims,
@@ -14,7 +15,6 @@ from safeshed.eval.summary import (
     shed_against_max_shed,
     training_summary,
 )
-from safeshed.studies.report import Envelope
 
 ENVELOPE = Envelope((0.33, 0.5, 1.5), (0.8, 0.9, 0.95))
 OBSERVED = (4, 7, 8, 18)

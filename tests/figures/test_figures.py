@@ -10,6 +10,7 @@ import pytest
 
 from safeshed.case.artifact import save_case
 from safeshed.case.build import make_case
+from safeshed.envelope import Envelope
 from safeshed.errors import InputError
 from safeshed.eval.evaluate import evaluate_to_files
 from safeshed.figures.envelope import envelope_figure, envelope_steps
@@ -31,7 +32,6 @@ from safeshed.figures.style import FRACTION_CMAP, MARGIN_CMAP, save_figure
 from safeshed.figures.training import training_figure
 from safeshed.names import CONTROLLER_NAMES, controller_name
 from safeshed.rl.env import Task
-from safeshed.studies.report import Envelope
 
 
 @pytest.fixture(scope="module")

@@ -1,5 +1,5 @@
 # Issue 17 part 4: the evaluation faults under each modelling choice, one at a time
-# (safeshed.eval.sensitivity.VARIANTS). Each variant builds its own case from the tables (the
+# (safeshed.settings.sensitivity.VARIANTS). Each variant builds its own case from the tables (the
 # motor share and generator 31's records change it), so the rule reads the tables, not the
 # case artifact.
 

@@ -644,7 +644,7 @@ properties:
       variants:
         description: >-
           the modelling-choice variants of the sensitivity study (issue 17 part 4) run on the
-          evaluation faults: `all`, or names of `safeshed.eval.sensitivity.VARIANTS` (each one
+          evaluation faults: `all`, or names of `safeshed.settings.sensitivity.VARIANTS` (each one
           choice against this configuration; its docstring lists and explains them)
         anyOf:
           - enum: [all]

@@ -4,8 +4,8 @@ import logging
 from pathlib import Path
 
 from safeshed.case.artifact import load_case
-from safeshed.case.spec import check_bus
 from safeshed.config import config_from_sections
+from safeshed.settings.case import check_bus
 from safeshed.sim.simulator import Fault
 from safeshed.studies.report import format_summary
 from safeshed.studies.run import simulate_to_files

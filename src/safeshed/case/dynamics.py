@@ -18,10 +18,10 @@ from safeshed.case.tables import (
     one_of,
     positive,
     read_csv,
-    read_yaml,
     require_number,
 )
 from safeshed.errors import InputError
+from safeshed.yamlfile import read_yaml
 
 GENROU_PARAMS = ("td0p_s", "td0pp_s", "tq0p_s", "tq0pp_s", "h_s", "d_pu", "xd_pu", "xq_pu",
                  "xdp_pu", "xqp_pu", "xdpp_pu", "xl_pu", "s10", "s12")

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from safeshed.case.spec import CaseSpec
 from safeshed.case.tables import (
     Column,
     Record,
@@ -19,11 +18,12 @@ from safeshed.case.tables import (
     one_of,
     positive,
     read_csv,
-    read_yaml,
     reject_duplicates,
     require_number,
 )
 from safeshed.errors import InputError
+from safeshed.settings.case import CaseSpec
+from safeshed.yamlfile import read_yaml
 
 PQ, PV, SWING = 1, 2, 3
 

@@ -1,4 +1,5 @@
-"""Typed reading of the case's CSV and YAML data files, with errors that say where."""
+"""Typed reading of the case's CSV tables and of the entries of its YAML files (which
+safeshed.yamlfile reads), with errors that say where."""
 
 from __future__ import annotations
 
@@ -8,8 +9,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import yaml
 
 from safeshed.errors import InputError
 
@@ -151,18 +150,6 @@ def reject_duplicates(records: Sequence[Record], key: Callable[[Record], Any], w
             raise record.error(f"duplicate {what} (first at {seen.file.name} line {seen.line})",
                                field, record[field])
         first[k] = record
-
-
-def read_yaml(path: Path) -> Any:
-    if not path.is_file():
-        raise InputError("file not found", file=path)
-    try:
-        with path.open(encoding="utf-8-sig") as handle:
-            return yaml.safe_load(handle)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = None if mark is None else mark.line + 1
-        raise InputError(f"not valid YAML: {exc}", file=path, line=line) from None
 
 
 def require_number(

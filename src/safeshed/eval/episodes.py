@@ -17,10 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from safeshed.eval.uvls import UVLSStage, uvls_schedule
-from safeshed.rl.env import LoadSheddingEnv, Task
+from safeshed.eval.uvls import uvls_schedule
+from safeshed.rl.env import LoadSheddingEnv
 from safeshed.rl.policy import layer_shapes, policy_function
 from safeshed.rl.training import load_policy
+from safeshed.settings.environment import Task
+from safeshed.settings.uvls import UVLSStage
 from safeshed.sim.simulator import Trajectory
 
 Controller = Callable[[np.ndarray], np.ndarray]

@@ -30,7 +30,8 @@ from safeshed.eval.episodes import (
 )
 from safeshed.eval.metrics import run_metrics
 from safeshed.npzfile import save_npz
-from safeshed.rl.env import LoadSheddingEnv, Task, env_from_config
+from safeshed.rl.env import LoadSheddingEnv, env_from_config
+from safeshed.settings.environment import Task
 from safeshed.sim import acmotor as am
 
 if TYPE_CHECKING:

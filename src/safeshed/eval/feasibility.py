@@ -64,41 +64,13 @@ from safeshed.eval.episodes import Run, replay
 from safeshed.eval.evaluate import metrics_row
 from safeshed.eval.metrics import FAILED
 from safeshed.names import yes_no
-from safeshed.rl.env import LoadSheddingEnv, Task, env_from_config
+from safeshed.rl.env import LoadSheddingEnv, env_from_config
 from safeshed.rl.episode import actions_applied
+from safeshed.settings.environment import Task
+from safeshed.settings.feasibility import FeasibilitySettings
 
 if TYPE_CHECKING:
     from safeshed.config import Config
-
-
-def whole_steps(max_shed_per_step: float) -> int:
-    """Control steps of the full ``max_shed_per_step`` that shed all of a bus's load."""
-    return math.ceil(1.0 / max_shed_per_step - 1e-9)
-
-
-@dataclass(frozen=True)
-class FeasibilitySettings:
-    """The ``feasibility`` section: the size of the search (see the module's docstring)."""
-
-    grid_steps: int
-    start_steps: int
-    refine_candidates: int
-    bisections: int
-
-    @classmethod
-    def from_section(cls, section: dict, max_shed_per_step: float | None
-                     ) -> FeasibilitySettings:
-        """From the checked ``feasibility`` section; the grid may not go past the steps that
-        shed all of a bus's load (``environment.max_shed_per_step``, when known)."""
-        settings = cls(**{name: int(section[name]) for name in cls.__dataclass_fields__})
-        if max_shed_per_step is not None:
-            most = whole_steps(max_shed_per_step)
-            if settings.grid_steps > most:
-                raise InputError(f"must be at most {most}: that many whole steps of "
-                                 f"environment.max_shed_per_step = {max_shed_per_step} shed "
-                                 f"all of a bus's load", field="feasibility.grid_steps",
-                                 value=settings.grid_steps)
-        return settings
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from safeshed.envelope import Envelope, thresholds
 from safeshed.eval.episodes import Run
-from safeshed.rl.reward import safety_at_levels, thresholds
-from safeshed.studies.report import Envelope
+from safeshed.rl.reward import safety_at_levels
 
 FAILED = ("diverged", "network solution failed")
 

@@ -35,7 +35,7 @@ from safeshed.names import controller_name
 
 if TYPE_CHECKING:
     from safeshed.config import Config
-    from safeshed.studies.report import Envelope
+    from safeshed.envelope import Envelope
 
 # The paper's claims on its two test faults (its section IV, Test Results). A statement is
 # (bus, (min_v_pu, after_clearing_s) of an envelope window, met?); bus None and window None

@@ -11,19 +11,11 @@ relay is evaluated at every integration step, so it acts between the agent's con
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from safeshed.linalg import magnitude
+from safeshed.settings.uvls import UVLSStage
 from safeshed.sim.simulator import Fault, Simulator
-
-
-@dataclass(frozen=True)
-class UVLSStage:
-    below_v_pu: float
-    delay_s: float
-    shed_fraction: float  # the schema's ranges: below_v_pu > 0, delay_s >= 0, (0, 1]
 
 
 def uvls_schedule(sim: Simulator, fault: Fault | None, stages: tuple[UVLSStage, ...],

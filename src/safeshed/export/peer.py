@@ -11,7 +11,7 @@ import numpy as np
 from safeshed.case.artifact import Case
 from safeshed.export.andes_run import run_andes
 from safeshed.export.psse import write_dyr, write_raw
-from safeshed.sim.settings import SimulationSettings
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim.simulator import Fault, Simulator
 
 # The peer check of tests/export/test_andes_peer_dynamics.py, which the paper quotes from

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from safeshed.envelope import Envelope
 from safeshed.figures.style import ENVELOPE_COLOUR, styled
-from safeshed.studies.report import Envelope
 
 
 def envelope_steps(envelope: Envelope, clearing_s: float, end_s: float

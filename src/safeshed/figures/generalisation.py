@@ -18,10 +18,10 @@ import pandas as pd
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
+from safeshed.envelope import Envelope
 from safeshed.errors import InputError
 from safeshed.figures.style import FRACTION_CMAP, MARGIN_CMAP, styled
 from safeshed.names import controller_name
-from safeshed.studies.report import Envelope
 
 
 def _grid(tables: dict[str, list[pd.DataFrame]]) -> pd.DataFrame:

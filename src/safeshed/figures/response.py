@@ -17,6 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from safeshed.envelope import Envelope, thresholds
 from safeshed.errors import InputError
 from safeshed.eval.evaluate import TRAJECTORY_FORMAT
 from safeshed.figures.envelope import envelope_steps
@@ -29,8 +30,6 @@ from safeshed.figures.style import (
 )
 from safeshed.names import BASELINES, controller_name
 from safeshed.npzfile import load_npz
-from safeshed.rl.reward import thresholds
-from safeshed.studies.report import Envelope
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ samples. Reward and safety follow the paper (see safeshed.rl.reward).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -19,48 +18,20 @@ import numpy as np
 from gymnasium import spaces
 
 from safeshed.case.artifact import Case
+from safeshed.envelope import Envelope, thresholds
 from safeshed.errors import InputError
 from safeshed.linalg import magnitude
 from safeshed.rl.episode import EpisodeSpec, actions_applied, control_step_ref
-from safeshed.rl.reward import RewardSpec, thresholds
-from safeshed.sim.settings import SimulationSettings
+from safeshed.settings.environment import EnvironmentSettings, Task, environment_steps
+from safeshed.settings.reward import RewardSpec
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim.simulator import Fault, Simulator
-from safeshed.studies.report import Envelope
 
 if TYPE_CHECKING:
     from safeshed.config import Config
 
 ENV_ID = "safeshed/LoadShedding-v0"
 _NO_PREFIX = np.zeros((0, 0))  # control_step simulates every step
-
-
-@dataclass(frozen=True)
-class Task:
-    """A fault scenario: a bolted fault at ``bus`` for ``duration_s`` (0: no fault)."""
-
-    bus: int
-    duration_s: float
-
-
-@dataclass(frozen=True)
-class EnvironmentSettings:
-    control_step_s: float
-    sample_s: float
-    history: int
-    max_shed_per_step: float
-
-
-def environment_steps(settings: SimulationSettings, params: EnvironmentSettings
-                      ) -> tuple[int, int]:
-    """(integration steps per control step, per sample): both whole numbers, and a control
-    step a whole number of samples, else an InputError naming the environment's key."""
-    per_control = settings.steps(params.control_step_s, "environment.control_step_s")
-    per_sample = settings.steps(params.sample_s, "environment.sample_s")
-    if per_control % per_sample:
-        raise InputError(f"must be a whole number of samples (environment.sample_s = "
-                         f"{params.sample_s} s)", field="environment.control_step_s",
-                         value=params.control_step_s)
-    return per_control, per_sample
 
 
 class LoadSheddingEnv(gymnasium.Env):

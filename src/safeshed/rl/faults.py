@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from safeshed.atomic import write_text
 from safeshed.case.artifact import Case
 from safeshed.errors import InputError
-from safeshed.rl.env import Task
+from safeshed.settings.environment import Task
 
 if TYPE_CHECKING:
     from safeshed.config import Config

@@ -14,8 +14,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from safeshed.rl.ars import Rollout, rollout_stats
-from safeshed.rl.env import LoadSheddingEnv, Task, env_from_config
+from safeshed.rl.env import LoadSheddingEnv, env_from_config
 from safeshed.rl.policy import layer_arrays
+from safeshed.settings.environment import Task
 from safeshed.sim.simulator import Fault
 
 if TYPE_CHECKING:

@@ -1,42 +1,23 @@
 """Reward (paper, eq. 1) and safety function (paper, eq. 2) of the load-shedding task.
 
-Both read the recovery envelope of the configuration: window k runs from after_clearing_s[k]
-(exclusive) to after_clearing_s[k + 1] (inclusive) after the fault is cleared at T_pf, and
-asks for |V| >= min_v_pu[k]. The safety function is the envelope written as one smooth
-inequality per window: f = r_k^2 - max_i (V_i - c_k)^2 with c_k and r_k the centre and
-half-width of [min_v_pu[k], max_v_pu], so f >= 0 exactly when every observed voltage lies in
-that band (0.4^2 - max (V - 1.1)^2 for the first window, as in the paper).
+Both read the recovery envelope of the configuration (safeshed.envelope): window k runs from
+after_clearing_s[k] (exclusive) to after_clearing_s[k + 1] (inclusive) after the fault is
+cleared at T_pf, and asks for |V| >= min_v_pu[k]. The safety function is the envelope written
+as one smooth inequality per window: f = r_k^2 - max_i (V_i - c_k)^2 with c_k and r_k the
+centre and half-width of [min_v_pu[k], max_v_pu], so f >= 0 exactly when every observed
+voltage lies in that band (0.4^2 - max (V - 1.1)^2 for the first window, as in the paper).
+Their weights and limits are the ``reward`` section (safeshed.settings.reward.RewardSpec).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-from safeshed.studies.report import Envelope
-
-
-@dataclass(frozen=True)
-class RewardSpec:
-    c1: float  # weight of the voltage shortfall
-    c2: float  # weight of the load shed, per pu on the system base
-    c3: float  # weight of an invalid action
-    pre_fault_penalty: float  # per nonzero action requested before the fault
-    unstable_reward: float  # reward of the step that ends an unrecovered episode
-    unstable_after_clearing_s: float  # from T_pf + this on, any |V| below ...
-    unstable_v_pu: float  # ... ends the episode with unstable_reward
-    action_tolerance: float  # |a| above this counts as a request to shed
-    max_v_pu: float  # upper edge of the safe band in the safety function
-
-
-def thresholds(envelope: Envelope, t_after_s: np.ndarray) -> np.ndarray:
-    """Envelope voltage of each time after clearing; NaN up to clearing itself."""
-    window = envelope.window_of(np.asarray(t_after_s, dtype=float))
-    levels = np.asarray(envelope.min_v_pu)
-    return np.where(window >= 0, levels[np.maximum(window, 0)], np.nan)
+from safeshed.envelope import Envelope, thresholds
+from safeshed.settings.reward import RewardSpec
 
 
 def voltage_shortfall(envelope: Envelope, t_after_s: float, v_pu: np.ndarray) -> float:

@@ -24,14 +24,15 @@ from safeshed.hashing import file_sha256
 from safeshed.jitcache import PACKAGE_DIR, source_hash
 from safeshed.manifest import git_state
 from safeshed.npzfile import load_npz, save_npz
-from safeshed.rl.ars import ARSArgs, State, checkpoint_key, train
-from safeshed.rl.env import Task
+from safeshed.rl.ars import State, checkpoint_key, train
 from safeshed.rl.policy import layer_shapes
 from safeshed.rl.problem import LoadSheddingProblem
+from safeshed.settings.ars import ARSArgs
+from safeshed.settings.environment import Task
 
 if TYPE_CHECKING:
     from safeshed.config import Config, ParallelSettings
-    from safeshed.rl.env import EnvironmentSettings
+    from safeshed.settings.environment import EnvironmentSettings
 
 POLICY_FORMAT = "safeshed-policy"
 

@@ -16,6 +16,7 @@ from safeshed.case.artifact import Case
 from safeshed.case.network import MOTOR
 from safeshed.errors import InputError
 from safeshed.linalg import angle, complex_from, inverse, magnitude
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
 from safeshed.sim import governors as gv
@@ -23,7 +24,6 @@ from safeshed.sim import machines as mc
 from safeshed.sim import model as md
 from safeshed.sim import network as nw
 from safeshed.sim.blocks import warn_init_flags
-from safeshed.sim.settings import SimulationSettings
 
 _GOVERNORS = {  # model: (pack, init, N_STATES, offset index, flag messages)
     "TGOV1": (gv.pack_tgov1, gv.tgov1_init, gv.TGOV1_N_STATES, md.OFF_TG,

@@ -12,6 +12,7 @@ import numpy as np
 
 from safeshed.case.artifact import Case
 from safeshed.linalg import magnitude
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
 from safeshed.sim import integrator as ig
@@ -19,7 +20,6 @@ from safeshed.sim import machines as mc
 from safeshed.sim import model as md
 from safeshed.sim import network as nw
 from safeshed.sim.assemble import assemble
-from safeshed.sim.settings import SimulationSettings
 
 _NO_ROWS = (np.zeros((0, 0), dtype=complex), np.zeros((0, 0)), np.zeros((0, 0, 0)))
 

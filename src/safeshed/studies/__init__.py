@@ -1,2 +1,2 @@
 """Studies on the simulator: single runs, stability scans (critical clearing times), step
-convergence, recovery reports and the voltage-recovery envelope."""
+convergence and recovery reports (judged by the envelope of safeshed.envelope)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from safeshed.errors import InputError
-from safeshed.sim.settings import SimulationSettings
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim.simulator import Fault, Simulator
 
 

@@ -7,9 +7,10 @@ from pathlib import Path
 
 from safeshed.atomic import atomic_path, write_text
 from safeshed.case.artifact import Case
-from safeshed.sim.settings import SimulationSettings
+from safeshed.envelope import Envelope
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim.simulator import Fault, Simulator
-from safeshed.studies.report import Envelope, recovery_summary, trajectory_table
+from safeshed.studies.report import recovery_summary, trajectory_table
 
 
 def simulate_to_files(case: Case, settings: SimulationSettings, envelope: Envelope,
