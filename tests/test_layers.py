@@ -185,3 +185,15 @@ def test_importing_the_configuration_loads_no_upper_layer():
     loaded = done.stdout.split()
     assert "safeshed.config" in loaded
     assert [m for m in loaded if _upper(m)] == []
+
+
+def test_the_settings_import_only_errors_and_each_other():
+    """The layer below the configuration (safeshed.settings, safeshed.envelope) holds data
+    and the rules within a section, nothing more."""
+    graph = import_graph(PACKAGE)
+    below = [m for m in graph if m.startswith("safeshed.settings") or m == "safeshed.envelope"]
+    assert "safeshed.settings.simulation" in below
+    for module in below:
+        others = {t for t in graph[module] if t not in ("safeshed", "safeshed.errors")
+                  and not t.startswith("safeshed.settings")}
+        assert others == set(), f"{module} imports {sorted(others)}"
