@@ -1,5 +1,5 @@
 # safeshed: the whole replication, from case data to the paper. `snakemake --cores 2`.
-from safeshed.case.spec import check_fault_buses
+from safeshed.case.network import check_fault_buses
 from safeshed.config import check_workflow_config
 
 

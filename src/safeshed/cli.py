@@ -147,7 +147,7 @@ def _probe(folder: Path, flag: str, given: str) -> None:
 
 
 def _check_buses(case, flag: str, buses: Sequence[int]) -> None:
-    from safeshed.case.spec import check_bus
+    from safeshed.settings.case import check_bus
 
     for bus in buses:
         check_bus(case.network.bus, bus, field=flag)

@@ -19,12 +19,12 @@ from pathlib import Path
 import typst
 
 from safeshed.atomic import atomic_path, write_text
-from safeshed.case.tables import read_yaml
 from safeshed.errors import InputError
 from safeshed.eval.summary import VERDICT_THRESHOLD
 from safeshed.export.peer import PEER_CHECK
 from safeshed.manifest import numerical_platform, training_commits
 from safeshed.names import CONTROLLER_NAMES, controller_name
+from safeshed.yamlfile import read_yaml
 
 # Each file the paper reads (its sys.inputs key) and its name in the data folder. The seed
 # statistics and generalisation tables are the summary's own, as CSV for a reader.

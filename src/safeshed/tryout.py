@@ -246,7 +246,7 @@ def evaluate_command(args: argparse.Namespace) -> None:
 
 # -- train -------------------------------------------------------------------------------------
 def train_command(args: argparse.Namespace) -> None:
-    from safeshed.case.spec import check_fault_buses
+    from safeshed.case.network import check_fault_buses
     from safeshed.cli import check_folder, command_case, command_config, compiling_notice
     from safeshed.rl.ars import checkpoint_key
     from safeshed.rl.env import env_from_config

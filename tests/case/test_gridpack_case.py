@@ -12,12 +12,12 @@ import pytest
 from safeshed.case.build import power_balance_error
 from safeshed.case.network import build_network
 from safeshed.case.powerflow import bus_load_pu, injections, solve_power_flow
-from safeshed.case.tables import read_yaml
 from safeshed.case.ybus import build_ybus, check_connected
 from safeshed.config import read_config
 from safeshed.linalg import polar
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim import acmotor as am
-from safeshed.sim.settings import SimulationSettings
+from safeshed.yamlfile import read_yaml
 
 from conftest import ROOT
 

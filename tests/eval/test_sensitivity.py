@@ -9,15 +9,9 @@ from safeshed.case.build import make_case
 from safeshed.errors import InputError
 from safeshed.eval.evaluate import metrics_table, run_controller
 from safeshed.eval.metrics import envelope_margin_pu
-from safeshed.eval.sensitivity import (
-    VARIANTS,
-    Variant,
-    restores_commented_out,
-    sensitivity_table,
-    variant_config,
-    variant_of,
-)
+from safeshed.eval.sensitivity import sensitivity_table, variant_config
 from safeshed.rl.env import env_from_config
+from safeshed.settings.sensitivity import VARIANTS, Variant, restores_commented_out, variant_of
 from safeshed.sim import acmotor as am
 from safeshed.sim.simulator import Simulator
 from safeshed.studies.stability import critical_clearing_time

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from safeshed.case.spec import CaseSpec
 from safeshed.case.tables import (
     Column,
     Record,
@@ -19,11 +18,12 @@ from safeshed.case.tables import (
     one_of,
     positive,
     read_csv,
-    read_yaml,
     reject_duplicates,
     require_number,
 )
 from safeshed.errors import InputError
+from safeshed.settings.case import CaseSpec, check_bus, fault_buses
+from safeshed.yamlfile import read_yaml
 
 PQ, PV, SWING = 1, 2, 3
 
@@ -330,3 +330,13 @@ def _split_motor_loads(
         else:
             records.append((bus, load_id, STATIC, p_mw, q_mvar))
     return sorted(records, key=lambda r: (r[0], r[1]))
+
+
+def check_fault_buses(config) -> None:
+    """Every configured fault is at a bus of the case (its tables with the load centre), the
+    error naming the file and key that set it: the workflow checks this with the
+    configuration, before a rule builds the case."""
+    with config.located():
+        known = build_network(config.case).bus
+        for key, bus in fault_buses(config.as_dict()):
+            check_bus(known, bus, field=key)

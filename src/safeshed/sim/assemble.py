@@ -17,6 +17,7 @@ from safeshed.case.artifact import Case
 from safeshed.case.network import MOTOR
 from safeshed.errors import InputError
 from safeshed.linalg import angle, complex_from, inverse, magnitude
+from safeshed.settings.simulation import SimulationSettings
 from safeshed.sim import acmotor as am
 from safeshed.sim import exciters as ex
 from safeshed.sim import exdc1 as xd
@@ -27,7 +28,6 @@ from safeshed.sim import model as md
 from safeshed.sim import network as nw
 from safeshed.sim import wsieg1 as wg
 from safeshed.sim.blocks import warn_init_flags
-from safeshed.sim.settings import SimulationSettings
 
 _GOVERNORS = {  # engine slot: ({model: pack}, init, N_STATES, N_PARAMS, offset index, messages)
     "TGOV1": ({"TGOV1": gv.pack_tgov1}, gv.tgov1_init, gv.TGOV1_N_STATES, gv.TGOV1_N_PARAMS,

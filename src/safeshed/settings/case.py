@@ -83,15 +83,3 @@ def fault_buses(data: dict) -> list[tuple[str, object]]:
     keys += [(f"no_control_faults[{k}].bus", entry["bus"])
              for k, entry in enumerate(data.get("no_control_faults") or ())]
     return keys
-
-
-def check_fault_buses(config) -> None:
-    """Every configured fault is at a bus of the case (its tables with the load centre), the
-    error naming the file and key that set it: the workflow checks this with the
-    configuration, before a rule builds the case."""
-    from safeshed.case.network import build_network
-
-    with config.located():
-        known = build_network(config.case).bus
-        for key, bus in fault_buses(config.as_dict()):
-            check_bus(known, bus, field=key)
