@@ -65,7 +65,8 @@ def test_each_sensitivity_variant_of_the_case_changes_it(config):
     these tables lack (gen31_restored), or sizes the default case's record '2'
     (motor_share_0.172: GridPACK's sizing where a bus has three records; here the single
     record is sized so already)."""
-    from safeshed.eval.sensitivity import VARIANTS, variant_config, variant_of
+    from safeshed.eval.sensitivity import variant_config
+    from safeshed.settings.sensitivity import VARIANTS, variant_of
 
     chosen = config.sensitivity.variants
     assert chosen[0] == "default"
