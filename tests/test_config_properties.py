@@ -13,7 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from ruamel.yaml import YAML
 
-from safeshed import cli, tryout
+from safeshed import cli
+from safeshed.cli import arguments, evaluate
 from safeshed.config import read_config
 from safeshed.errors import InputError
 
@@ -93,29 +94,29 @@ def test_good_values_round_trip(tmp_path, seeds, c1, tolerance):
 
 @given(x=st.floats(allow_nan=False))
 def test_a_number_as_written_round_trips(x):
-    assert cli.parse_float(repr(x)) == x
-    assert cli.parse_float(f"{x:e}") == float(f"{x:e}")
+    assert arguments.parse_float(repr(x)) == x
+    assert arguments.parse_float(f"{x:e}") == float(f"{x:e}")
 
 
 @given(text=st.text(max_size=12))
 def test_any_argument_text_is_a_number_or_a_refusal(text):
-    value = cli.parse_float(text)
+    value = arguments.parse_float(text)
     assert isinstance(value, float)
     if not math.isnan(value):
         assert value == float(text) and "_" not in text
     try:
-        assert cli._int_arg(text) == int(text)
+        assert arguments.whole(text) == int(text)
     except argparse.ArgumentTypeError:
         pass
     try:
-        assert tryout._integer(text, "--seed", 0) == int(text) >= 0
+        assert arguments.integer(text, "--seed", 0) == int(text) >= 0
     except InputError as exc:
         assert "\n" not in str(exc)
 
 
 @given(n=st.integers(0, 10**30))
 def test_an_integer_as_written_round_trips(n):
-    assert tryout._integer(str(n), "--seed", 0) == n
+    assert arguments.integer(str(n), "--seed", 0) == n
 
 
 def _refused(argv, capsys):
@@ -159,7 +160,7 @@ def case_and_settings():
 def test_evaluate_fault_arguments_are_a_task_or_one_line(case_and_settings, bus, duration):
     case, simulation = case_and_settings
     try:
-        task = tryout._fault_task(argparse.Namespace(fault_bus=bus, duration=duration), case,
+        task = evaluate.fault_task(argparse.Namespace(fault_bus=bus, duration=duration), case,
                                   simulation)
     except InputError as exc:
         assert "\n" not in str(exc)

@@ -130,7 +130,9 @@ def _mark(value: Any, origins: dict, name: str, path: tuple) -> None:
 
 def _origin(origins: Mapping[tuple[str, ...], str], field: str | None, default: str) -> str:
     """The layer of ``field`` ('a.b[0].c'), or of its nearest parent that has one."""
-    parts = tuple(p for p in re.split(r"\.|\[\d*\]", field or "") if p)
+    # list indices dropped; an empty key ('ars.' is the key '' of ars) kept
+    text = re.sub(r"\[\d*\]", "", field or "")
+    parts = tuple(text.split(".")) if text else ()
     while parts:
         if parts in origins:
             return origins[parts]

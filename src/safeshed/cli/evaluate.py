@@ -1,21 +1,11 @@
-"""Commands ``safeshed evaluate`` and ``safeshed train``: what a user does after reading the paper.
-
-``evaluate`` runs a trained policy or a baseline on any fault, through the workflow's own
-evaluation (safeshed.eval.evaluate.run_controller, metrics_table), prints the envelope verdict,
-f_min and the load shed, and draws the response figure of the paper (safeshed.figures.response).
-``train`` calls the workflow's training (safeshed.rl.training.train_policy) on the configured
-training tasks, with its checkpoint and a progress bar.
-
-Every argument is checked before anything runs or is written, the configuration as every
-command of safeshed.cli checks it (safeshed.cli.command_config): a bad one is an InputError,
-which the command line reports on one line with exit status 2.
-"""
+"""``safeshed evaluate``: a trained policy or a baseline on any fault, through the workflow's own
+evaluation (safeshed.eval.evaluate.run_controller, metrics_table); prints the envelope verdict,
+f_min and the load shed, and draws the response figure of the paper (safeshed.figures.response)."""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import math
 import re
 from dataclasses import dataclass
@@ -24,18 +14,25 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from safeshed.cli.arguments import (
+    check_outputs,
+    command_case,
+    command_config,
+    compiling_notice,
+    parse_float,
+    path_arg,
+)
 from safeshed.errors import InputError
 
 PLOT_FORMATS = ("png", "pdf")
 
 
-def add_commands(commands: argparse._SubParsersAction, config_help: str) -> None:
-    """Register ``evaluate`` and ``train`` on the subcommands of the ``safeshed`` parser."""
+def add(commands, config_help: str) -> None:
     ev = commands.add_parser(
         "evaluate", help="run a trained policy or a baseline on one fault",
         description="Run a trained policy (--policy) or a baseline (--controller) on a fault; "
                     "print the envelope verdict per bus and window, f_min and the MW shed.")
-    ev.add_argument("--config", type=Path, action="append", default=None, help=config_help)
+    ev.add_argument("--config", type=path_arg, action="append", default=None, help=config_help)
     # plain strings: every check is ours, so that each bad value is one line and exit 2
     ev.add_argument("--policy", help="policy file (policy.npz of a training)")
     ev.add_argument("--controller", help="a baseline instead of a policy: no_control, uvls "
@@ -45,37 +42,9 @@ def add_commands(commands: argparse._SubParsersAction, config_help: str) -> None
                     help="fault duration, s (0: no fault), a whole number of steps")
     ev.add_argument("--plot", help="the response figure to write (.png or .pdf)")
     ev.add_argument("--out", help="trajectory CSV to write")
-    ev.set_defaults(run=evaluate_command)
-
-    tr = commands.add_parser(
-        "train", help="train one method and seed outside Snakemake",
-        description="Train a method of the configuration (key of 'methods') with one seed on "
-                    "the configured training faults; writes policy.npz, training_log.csv, "
-                    "params.json and checkpoint.npz (a rerun resumes from it) into --out.")
-    tr.add_argument("--config", type=Path, action="append", default=None, help=config_help)
-    tr.add_argument("--method", required=True, help="a key of the configuration's methods")
-    tr.add_argument("--seed", required=True, help="integer >= 0")
-    tr.add_argument("--jobs", default="1", help="parallel rollout workers (default 1)")
-    tr.add_argument("--out", required=True, help="output folder")
-    tr.add_argument("--replace", action="store_true",
-                    help="replace the training of another method, seed or configuration that "
-                         "--out holds (without it, that is an error)")
-    tr.add_argument("--feasibility", help="feasibility table (the workflow's "
-                                          "results/feasibility/feasibility.csv), for a method "
-                                          "with tasks: feasible")
-    tr.set_defaults(run=train_command)
+    ev.set_defaults(run=run)
 
 
-# -- argument checks ---------------------------------------------------------------------------
-def _integer(text: str, option: str, low: int) -> int:
-    # digits only: int() would also take '1_0', ' 1' and other scripts' digits
-    value = int(text) if re.fullmatch(r"-?[0-9]+", text) else None
-    if value is None or value < low:
-        raise InputError(f"must be an integer >= {low}", field=option, value=text)
-    return value
-
-
-# -- evaluate ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class WindowVerdict:
     """One envelope window at one bus: the lowest |V| from the window's start to the end of
@@ -96,7 +65,7 @@ def window_verdicts(t_s: np.ndarray, v_pu: np.ndarray, clearing_s: float, envelo
             for low, level in zip(lowest, envelope.min_v_pu, strict=True)]
 
 
-def _check_evaluate_args(args: argparse.Namespace) -> None:
+def check_arguments(args: argparse.Namespace) -> None:
     """Checks that need no case: exactly one controller, and the output paths."""
     from safeshed.eval.evaluate import BASELINES
 
@@ -109,14 +78,12 @@ def _check_evaluate_args(args: argparse.Namespace) -> None:
                          field="--controller", value=args.controller)
     if args.policy is not None and not Path(args.policy).is_file():
         raise InputError("policy file not found", field="--policy", value=args.policy)
-    from safeshed.cli import check_outputs
-
     check_outputs(args, {"plot": PLOT_FORMATS, "out": ("csv",)}, plot=args.plot, out=args.out)
     args.plot = None if args.plot is None else Path(args.plot)
     args.out = None if args.out is None else Path(args.out)
 
 
-def _fault_task(args: argparse.Namespace, case, settings):
+def fault_task(args: argparse.Namespace, case, settings):
     """The Task of --fault-bus and --duration, checked against the case and the settings."""
     from safeshed.rl.env import Task
 
@@ -128,8 +95,6 @@ def _fault_task(args: argparse.Namespace, case, settings):
     latest_s = settings.horizon_s - settings.fault_start_s
     allowed = (f"must be a number of seconds >= 0 and < {latest_s:g} (the horizon after the "
                f"fault start), a whole number of {settings.step_s:g}-s steps")
-    from safeshed.cli import parse_float
-
     duration_s = parse_float(args.duration)
     if not (math.isfinite(duration_s) and 0.0 <= duration_s < latest_s):
         raise InputError(allowed, field="--duration", value=args.duration)
@@ -189,9 +154,8 @@ def format_report(label: str, row: dict, observed: list[int], envelope,
     return "\n".join(lines)
 
 
-def evaluate_command(args: argparse.Namespace) -> None:
+def run(args: argparse.Namespace) -> None:
     from safeshed.atomic import atomic_path
-    from safeshed.cli import command_case, command_config, compiling_notice
     from safeshed.eval.evaluate import metrics_table, run_controller
     from safeshed.eval.metrics import FAILED
     from safeshed.figures.response import Response, response_figure
@@ -199,11 +163,11 @@ def evaluate_command(args: argparse.Namespace) -> None:
     from safeshed.names import controller_name
     from safeshed.rl.env import env_from_config
 
-    _check_evaluate_args(args)
+    check_arguments(args)
     config = command_config(args)
     settings = config.simulation
     case = command_case(config)
-    task = _fault_task(args, case, settings)
+    task = fault_task(args, case, settings)
     config.check_fault(task.duration_s, "--duration")
     with config.located():
         env = env_from_config(config, case, [task])
@@ -242,79 +206,3 @@ def evaluate_command(args: argparse.Namespace) -> None:
     for path in (args.out, args.plot):
         if path is not None:
             print(f"wrote {path}")
-
-
-# -- train -------------------------------------------------------------------------------------
-def train_command(args: argparse.Namespace) -> None:
-    from safeshed.case.spec import check_fault_buses
-    from safeshed.cli import check_folder, command_case, command_config, compiling_notice
-    from safeshed.rl.ars import checkpoint_key
-    from safeshed.rl.env import env_from_config
-    from safeshed.rl.training import method_tasks, problem_key, train_policy
-
-    seed = _integer(args.seed, "--seed", 0)
-    n_jobs = _integer(args.jobs, "--jobs", 1)
-    check_folder(args.out, "--out")
-    out = Path(args.out)
-    config = command_config(args, configured_faults=True)
-    with config.located():
-        config.ars_args(args.method, seed)  # a method of the configuration
-    # the training tasks as the workflow's faults rule makes them, checked on the case
-    check_fault_buses(config)
-    case = command_case(config)
-    with config.located():
-        tasks = method_tasks(config, args.method, config.training_tasks,
-                             Path(args.feasibility) if args.feasibility else None)
-        # the episode settings of the method's environment, before training
-        env_from_config(config.for_method(args.method), case, tasks)
-    key = checkpoint_key(config.ars_args(args.method, seed),
-                         problem_key(config.for_method(args.method), tasks, None))
-    _check_run_folder(out, key, args.replace)
-    compiling_notice()
-    state = train_policy(config, args.method, seed, tasks, out / "policy.npz",
-                         out / "training_log.csv", out / "params.json", out / "checkpoint.npz",
-                         n_jobs=n_jobs, progress=True)
-    last = state.log[-1] if state.log else {}
-    print(f"{args.method} seed {seed}: {state.iteration} iterations, last return "
-          f"{last.get('return_mean', math.nan):.1f}; wrote {out / 'policy.npz'}, "
-          f"{out / 'training_log.csv'}, {out / 'params.json'}")
-
-
-RUN_FILES = ("policy.npz", "training_log.csv", "params.json", "checkpoint.npz")
-
-
-def _check_run_folder(out: Path, key: str, replace: bool) -> None:
-    """``out`` holds no files of another training (another method, seed or configuration:
-    another key of train_policy's) unless ``replace``, when they are removed; the same
-    training's checkpoint is resumed."""
-    params, checkpoint = out / "params.json", out / "checkpoint.npz"
-    found = [out / name for name in RUN_FILES if (out / name).exists()]
-    if not found:
-        return
-    other = None
-    if params.exists():
-        try:
-            recorded = json.loads(params.read_text(encoding="utf-8"))
-            if recorded.get("training_key") != key:
-                other = f"method {recorded.get('method')!r}, seed {recorded.get('seed')!r}"
-        except (OSError, ValueError, AttributeError):
-            other = "an unreadable params.json"
-    if other is None and checkpoint.exists():
-        from safeshed.rl.ars import load_checkpoint
-
-        try:
-            found_key, _ = load_checkpoint(checkpoint)
-        except InputError:
-            found_key = None
-        if found_key != key:
-            other = "the checkpoint of another training"
-    if other is None and not params.exists() and not checkpoint.exists():
-        other = f"files of another training ({', '.join(p.name for p in found)})"
-    if other is None:
-        return
-    if not replace:
-        raise InputError(f"holds another training ({other}, or another configuration); give "
-                         f"another folder, or --replace to overwrite it", field="--out",
-                         value=str(out))
-    for path in found:
-        path.unlink()
