@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from safeshed import cli
+from safeshed.cli.main import main
 from safeshed.npzfile import save_npz
 
 from conftest import ROOT
@@ -98,7 +98,7 @@ def test_the_response_figure_shows_the_whole_run(tmp_path, monkeypatch, capsys):
 
     drawn = []
     monkeypatch.setattr(style, "save_figure_file", lambda fig, path: drawn.append(fig))
-    assert cli.main(["evaluate", "--controller", "no_control", "--fault-bus", "4",
+    assert main(["evaluate", "--controller", "no_control", "--fault-bus", "4",
                      "--duration", "0.15", "--plot", str(tmp_path / "r.png")]) == 0
     figure, = drawn
     assert all(ax.get_xlim()[1] == 10.0 for ax in figure.axes)  # the 10-s horizon
@@ -139,7 +139,7 @@ def test_evaluate_writes_the_csv_and_the_figure_together_or_neither(tmp_path, mo
 
     monkeypatch.setattr(style, "save_figure_file", fail)
     with pytest.raises(OSError, match="disk full"):
-        cli.main(["evaluate", "--controller", "no_control", "--fault-bus", "4", "--duration",
+        main(["evaluate", "--controller", "no_control", "--fault-bus", "4", "--duration",
                   "0.15", "--out", str(tmp_path / "t.csv"), "--plot", str(tmp_path / "r.png")])
     assert list(tmp_path.iterdir()) == []
 
@@ -267,7 +267,7 @@ def test_interrupted_command_is_one_line_and_exit_130(monkeypatch, capsys, tmp_p
         raise KeyboardInterrupt
 
     monkeypatch.setattr(study, "simulate_to_files", interrupt)
-    assert cli.main(["simulate", "--out", str(tmp_path / "r.csv")]) == 130
+    assert main(["simulate", "--out", str(tmp_path / "r.csv")]) == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["safeshed: simulate interrupted; every output is written whole or not at "
                    "all, rerun it to make them"]
@@ -275,12 +275,12 @@ def test_interrupted_command_is_one_line_and_exit_130(monkeypatch, capsys, tmp_p
 
 def test_a_closed_pipe_ends_quietly():
     """`safeshed ... | head -1`: the reader has gone before the rest is printed."""
-    script = ("import sys; from safeshed import cli; from safeshed import studies\n"
+    script = ("import sys; from safeshed.cli.main import main; from safeshed import studies\n"
               "import safeshed.studies.run as run\n"
               "def noisy(*a, **k):\n"
               "    for _ in range(100000): print('x' * 80)\n"
               "run.simulate_to_files = noisy\n"
-              "sys.exit(cli.main(['simulate', '--out', sys.argv[1]]))\n")
+              "sys.exit(main(['simulate', '--out', sys.argv[1]]))\n")
     result = subprocess.run(f"{sys.executable} -c \"{script}\" /tmp/never.csv | head -1",
                             shell=True, capture_output=True, text=True, cwd=ROOT)
     assert result.stdout == "x" * 80 + "\n"
@@ -291,7 +291,7 @@ def test_the_first_run_says_it_compiles(monkeypatch, capsys, tmp_path):
     from safeshed import jitcache
 
     monkeypatch.setattr(jitcache, "is_warm", lambda: False)
-    assert cli.main(["simulate", "--no-motors", "--horizon", "1.05", "--out",
+    assert main(["simulate", "--no-motors", "--horizon", "1.05", "--out",
                      str(tmp_path / "r.csv")]) == 0
     assert capsys.readouterr().err == ("safeshed: compiling the simulator, first run only, "
                                        "about 2 minutes\n")

@@ -22,12 +22,7 @@ PACKAGE = ROOT / "src" / "safeshed"
 
 # The layers above the configuration: safeshed.config reaches none of them.
 UPPER_LAYERS = ("safeshed.case", "safeshed.sim", "safeshed.rl", "safeshed.eval",
-                "safeshed.studies", "safeshed.figures", "safeshed.export", "safeshed.cli",
-                "safeshed.tryout")
-
-# The one cycle left, until the command line is a package with one module per command
-# (issue 25): the commands of tryout take their checks from cli, which registers them.
-ALLOWED = {("safeshed.tryout", "safeshed.cli")}
+                "safeshed.studies", "safeshed.figures", "safeshed.export", "safeshed.cli")
 
 Graph = dict[str, dict[str, int]]  # module -> {module it imports: line of the first import}
 
@@ -130,16 +125,12 @@ def test_the_graph_covers_the_package():
     files = module_files(PACKAGE)
     graph = import_graph(PACKAGE)
     assert set(graph) == set(files) and len(files) > 60
-    assert "safeshed.config" in graph["safeshed.cli"]  # at the top
+    assert "safeshed.config" in graph["safeshed.cli.arguments"]  # at the top
     assert "safeshed.config" in graph["safeshed.rl.env"]  # in make_env, and TYPE_CHECKING
 
 
 def test_no_import_cycle():
     graph = import_graph(PACKAGE)
-    for a, b in sorted(ALLOWED):
-        assert b in graph[a], (f"{a} no longer imports {b}: remove the pair from ALLOWED in "
-                               f"{Path(__file__).name}")
-        del graph[a][b]
     cycle = find_cycle(graph)
     assert cycle is None, (f"import cycle {' -> '.join(cycle)}: "
                            f"{describe(graph, module_files(PACKAGE), cycle)}")
