@@ -171,6 +171,12 @@ parallel:
   backend: loky
   dask_scheduler: ""
 
+# Published trainings (docs/publishing.md): a training committed under
+# <paper_data_dir>/trainings/ with the key of everything that decides its bits is copied, not
+# trained again, by a run of the same key; false trains every run from scratch.
+training:
+  reuse_published: true
+
 # Faults whose no-control trajectories the workflow writes (results/no_control/).
 no_control_faults:
   - {bus: 4, duration_s: 0.15}

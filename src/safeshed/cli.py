@@ -279,8 +279,10 @@ def main(argv: list[str] | None = None) -> int:
     conv.set_defaults(run=_step_convergence)
 
     from safeshed import tryout
+    from safeshed.rl import publish
 
     tryout.add_commands(commands)
+    publish.add_commands(commands)
     args = parser.parse_args(argv)
     try:
         if getattr(args, "config", None) is None:

@@ -49,7 +49,9 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
         "train", help="train one method and seed outside Snakemake",
         description="Train a method of the configuration (key of 'methods') with one seed on "
                     "the configured training faults; writes policy.npz, training_log.csv, "
-                    "params.json and checkpoint.npz (a rerun resumes from it) into --out.")
+                    "params.json and checkpoint.npz (a rerun resumes from it) into --out. "
+                    "A published training of the same key (safeshed publish) is copied "
+                    "instead, unless --retrain or training.reuse_published is false.")
     tr.add_argument("--config", type=Path, action="append", default=None, help=config_help)
     tr.add_argument("--method", required=True, help="a key of the configuration's methods")
     tr.add_argument("--seed", required=True, help="integer >= 0")
@@ -58,6 +60,8 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     tr.add_argument("--feasibility", help="feasibility table (the workflow's "
                                           "results/feasibility/feasibility.csv), for a method "
                                           "with tasks: feasible")
+    tr.add_argument("--retrain", action="store_true",
+                    help="train even if a published training of the same key exists")
     tr.set_defaults(run=train_command)
 
 
@@ -237,7 +241,8 @@ def train_command(args: argparse.Namespace) -> None:
     from safeshed.cli import command_case, command_config
     from safeshed.rl.env import env_from_config
     from safeshed.rl.faults import check_tasks
-    from safeshed.rl.training import method_tasks, train_policy
+    from safeshed.rl.publish import log_to_stderr, reuse_setting, train_or_reuse
+    from safeshed.rl.training import method_tasks
 
     seed = _integer(args.seed, "--seed", 0)
     n_jobs = _integer(args.jobs, "--jobs", 1)
@@ -255,10 +260,13 @@ def train_command(args: argparse.Namespace) -> None:
                              Path(args.feasibility) if args.feasibility else None)
         # the episode settings of the method's environment, before training
         env_from_config(config.for_method(args.method), case, tasks)
-    state = train_policy(config, args.method, seed, tasks, out / "policy.npz",
-                         out / "training_log.csv", out / "params.json", out / "checkpoint.npz",
-                         n_jobs=n_jobs, progress=True)
-    last = state.log[-1] if state.log else {}
-    print(f"{args.method} seed {seed}: {state.iteration} iterations, last return "
-          f"{last.get('return_mean', math.nan):.1f}; wrote {out / 'policy.npz'}, "
-          f"{out / 'training_log.csv'}, {out / 'params.json'}")
+    log_to_stderr()
+    outputs = {name: out / name for name in ("policy.npz", "training_log.csv", "params.json")}
+    reused = train_or_reuse(config, args.method, seed, tasks, outputs, out / "checkpoint.npz",
+                            n_jobs, reuse=reuse_setting(config) and not args.retrain,
+                            progress=True)
+    log = pd.read_csv(outputs["training_log.csv"])
+    print(f"{args.method} seed {seed}: {len(log)} iterations "
+          f"{'copied from its published training' if reused else 'trained'}, last return "
+          f"{log['return_mean'].iloc[-1] if len(log) else math.nan:.1f}; wrote "
+          f"{', '.join(map(str, outputs.values()))}")

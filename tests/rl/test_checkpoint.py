@@ -97,7 +97,7 @@ def test_a_checkpoint_ahead_of_the_iterations_is_refused(tmp_path, config):
 
 
 def test_the_source_and_the_case_artifact_are_part_of_the_key(tmp_path, config, monkeypatch):
-    import safeshed.rl.training as training
+    import safeshed.rl.trainkey as trainkey
 
     case = tmp_path / "case.npz"
     case.write_bytes(b"case 1")
@@ -107,6 +107,6 @@ def test_the_source_and_the_case_artifact_are_part_of_the_key(tmp_path, config, 
     case.write_bytes(b"case 2")
     _run(tmp_path / "a", config, case_file=case)
     assert len(list((tmp_path / "a").glob("*.stale-*"))) == 1
-    monkeypatch.setattr(training, "source_hash", lambda _: "an edited package")
+    monkeypatch.setattr(trainkey, "module_hashes", lambda: {"sim/model.py": "an edited one"})
     _run(tmp_path / "a", config, case_file=case)
     assert len(list((tmp_path / "a").glob("*.stale-*"))) == 2

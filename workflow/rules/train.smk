@@ -1,5 +1,8 @@
 # Stage 4: training. Each trained method (standard ARS, safe ARS and its variants), one job
-# per seed of the method.
+# per seed of the method. A job whose training is published under its key
+# (<paper_data_dir>/trainings/, safeshed.rl.publish) copies it instead of training, unless
+# training.reuse_published is false; results/ is git-ignored, so on a fresh clone the
+# workflow trains only what is not published.
 
 
 def train_targets():
@@ -30,7 +33,8 @@ rule train:
         method="|".join(config["methods"]),
         seed=r"\d+",
     params:
-        config=lambda w: method_sections(w.method, *EPISODE, "ars", "parallel"),
+        config=lambda w: method_sections(w.method, *EPISODE, "ars", "parallel", "training",
+                                         "paper_data_dir"),
         checkpoint=f"{RESULTS}/train/{{method}}/seed{{seed}}/checkpoint.npz",
     threads: workflow.cores
     log:

@@ -32,7 +32,7 @@ $defs:
 type: object
 additionalProperties: false
 required: [results_dir, logs_dir, case, simulation, envelope, reward, environment, faults,
-           ars, methods, seeds, parallel, no_control_faults, figures_dir, paper_pdf,
+           ars, methods, seeds, parallel, training, no_control_faults, figures_dir, paper_pdf,
            paper_data_dir,
            baselines, evaluation, trained_methods, feasibility, sensitivity]
 properties:
@@ -529,6 +529,18 @@ properties:
       dask_scheduler:
         description: address of a Dask distributed scheduler; empty starts a local cluster
         type: string
+  training:
+    type: object
+    additionalProperties: false
+    required: [reuse_published]
+    properties:
+      reuse_published:
+        description: >-
+          a training published under its key (`<paper_data_dir>/trainings/<case>/<method>/seed<seed>/`,
+          `safeshed publish`) is copied instead of trained when its key is the run's; `false`
+          trains everything from scratch (`safeshed train --retrain` for one run). Not part of
+          the key
+        type: boolean
   no_control_faults:
     description: faults whose uncontrolled trajectories the workflow writes to `<results_dir>/no_control/`
     type: array

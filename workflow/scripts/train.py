@@ -5,7 +5,8 @@ from pathlib import Path
 
 from safeshed.config import config_from_sections
 from safeshed.rl.faults import read_tasks
-from safeshed.rl.training import method_tasks, train_policy
+from safeshed.rl.publish import reuse_setting, train_or_reuse
+from safeshed.rl.training import method_tasks
 
 # appended: a rerun that resumes the checkpoint keeps the log of the iterations before it
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, filemode="a")
@@ -14,7 +15,9 @@ method = snakemake.wildcards.method
 feasibility = snakemake.input.get("feasibility")
 tasks = method_tasks(config, method, read_tasks(Path(snakemake.input.tasks)),
                      Path(feasibility) if feasibility else None)
-train_policy(config, method, int(snakemake.wildcards.seed), tasks, Path(snakemake.output.policy),
-             Path(snakemake.output.log_csv), Path(snakemake.output.params),
-             Path(snakemake.params.checkpoint), n_jobs=snakemake.threads,
-             case_file=Path(snakemake.input.case))
+outputs = {"policy.npz": Path(snakemake.output.policy),
+           "training_log.csv": Path(snakemake.output.log_csv),
+           "params.json": Path(snakemake.output.params)}
+train_or_reuse(config, method, int(snakemake.wildcards.seed), tasks, outputs,
+               Path(snakemake.params.checkpoint), snakemake.threads,
+               reuse=reuse_setting(config), case_file=Path(snakemake.input.case))

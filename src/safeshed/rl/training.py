@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import hashlib
 import json
 import logging
 import os
@@ -20,44 +19,19 @@ import pandas as pd
 
 from safeshed.atomic import atomic_path, write_text
 from safeshed.errors import InputError
-from safeshed.hashing import file_sha256
-from safeshed.jitcache import PACKAGE_DIR, source_hash
 from safeshed.manifest import git_state
 from safeshed.npzfile import load_npz, save_npz
-from safeshed.rl.ars import ARSArgs, State, checkpoint_key, train
+from safeshed.rl.ars import ARSArgs, State, train
 from safeshed.rl.env import Task
 from safeshed.rl.policy import layer_shapes
 from safeshed.rl.problem import LoadSheddingProblem
+from safeshed.rl.trainkey import case_sha256, digest, key_document, method_document
 
 if TYPE_CHECKING:
     from safeshed.config import Config, ParallelSettings
     from safeshed.rl.env import EnvironmentSettings
 
 POLICY_FORMAT = "safeshed-policy"
-
-
-# Sections of the configuration that do not change a training's result: ARS's own settings
-# (ars.train keys them itself, iterations excepted) and where the rollouts run (the results
-# do not depend on it: tests/rl).
-_NOT_PROBLEM = ("ars", "methods", "parallel")
-
-
-def problem_key(config: Config, tasks: list[Task], case_file: Path | None) -> str:
-    """SHA-256 of what a training's result depends on besides the ARS settings: every other
-    configuration section (reward, environment, simulation, envelope, case), the tasks, the
-    case artifact's bytes (or, without one, the case tables' bytes) and the package's source.
-    ars.train adds the ARS settings and keys its checkpoint on both."""
-    if case_file is not None:
-        case = {"artifact_sha256": file_sha256(case_file)}
-    else:  # the workers build the case from its tables
-        from safeshed.case.build import table_files
-
-        tables = config.case.tables_dir
-        case = {"tables_sha256": {n: file_sha256(tables / n) for n in table_files(config.case)}}
-    document = {"config": {k: v for k, v in config.as_dict().items() if k not in _NOT_PROBLEM},
-                "tasks": [dataclasses.asdict(t) for t in tasks], "case": case,
-                "source_sha256": source_hash(PACKAGE_DIR)}
-    return hashlib.sha256(json.dumps(document, sort_keys=True).encode()).hexdigest()
 
 
 def save_policy(path: Path, args: ARSArgs, state: State, problem: LoadSheddingProblem,
@@ -164,16 +138,23 @@ def parallel_backend(settings: ParallelSettings | None) -> Iterator[None]:
 
 def train_policy(config: Config, method: str, seed: int, tasks: list[Task], policy_path: Path,
                  log_path: Path, params_path: Path, checkpoint: Path, n_jobs: int,
-                 progress: bool = False, case_file: Path | None = None) -> State:
+                 progress: bool = False, case_file: Path | None = None,
+                 document: dict | None = None) -> State:
     """Train ``method`` with ``seed`` on ``tasks``; write the policy, the log (one column per
-    task) and the parameters. ``case_file``: the case artifact the workflow built for this
-    configuration, part of the checkpoint's key. The method trains in its own environment
-    (``Config.for_method``); ``tasks`` are already its tasks (``method_tasks``)."""
+    task) and the parameters, with the training key (safeshed.rl.trainkey) and its document.
+    ``case_file``: the case artifact the workflow built for this configuration (without it,
+    the artifact of the configuration's case); ``document``: the key document when the
+    caller made it already (``trainkey.method_document``). The method trains in its own
+    environment (``Config.for_method``); ``tasks`` are already its tasks (``method_tasks``)."""
     args = config.ars_args(method, seed)
+    if document is None:
+        document = method_document(config, method, seed, tasks, case_sha256(config, case_file))
+    problem_doc = {k: v for k, v in document.items() if k != "ars"}
+    assert document == key_document(args, problem_doc), "a key document of another training"
     config = config.for_method(method)
     problem = LoadSheddingProblem.from_config(config, tasks)
-    problem_id = problem_key(config, tasks, case_file)
-    key = checkpoint_key(args, problem_id)  # the checkpoint's, recorded in the outputs
+    problem_id = digest(problem_doc)
+    key = digest(document)  # the training key, recorded in the outputs
     logger = logging.getLogger("safeshed.train")
 
     def log_line(row: dict) -> None:
@@ -202,6 +183,7 @@ def train_policy(config: Config, method: str, seed: int, tasks: list[Task], poli
                                         "args": dataclasses.asdict(args),
                                         "tasks": [dataclasses.asdict(t) for t in tasks],
                                         "environment": dataclasses.asdict(config.environment),
-                                        "training_key": key, "git": git},
+                                        "training_key": key, "key_document": document,
+                                        "git": git},
                                        indent=2) + "\n")
     return state
