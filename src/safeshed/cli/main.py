@@ -10,11 +10,22 @@ import os
 import sys
 from pathlib import Path
 
-from safeshed.cli import build_case, cct, evaluate, export_psse, simulate, step_convergence, train
+from safeshed.cli import (
+    build_case,
+    cct,
+    check_published,
+    evaluate,
+    export_psse,
+    publish,
+    simulate,
+    step_convergence,
+    train,
+)
 from safeshed.cli.arguments import CONFIG_HELP, Parser, config_files
 from safeshed.errors import InputError
 
-COMMANDS = (build_case, simulate, export_psse, cct, step_convergence, evaluate, train)
+COMMANDS = (build_case, simulate, export_psse, cct, step_convergence, evaluate, train, publish,
+            check_published)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -24,7 +24,9 @@ def add(commands, config_help: str) -> None:
         "train", help="train one method and seed outside Snakemake",
         description="Train a method of the configuration (key of 'methods') with one seed on "
                     "the configured training faults; writes policy.npz, training_log.csv, "
-                    "params.json and checkpoint.npz (a rerun resumes from it) into --out.")
+                    "params.json and checkpoint.npz (a rerun resumes from it) into --out. "
+                    "A published training of the same key (safeshed publish) is copied "
+                    "instead, unless --retrain or training.reuse_published is false.")
     tr.add_argument("--config", type=path_arg, action="append", default=None, help=config_help)
     tr.add_argument("--method", required=True, help="a key of the configuration's methods")
     tr.add_argument("--seed", required=True, help="integer >= 0")
@@ -36,14 +38,20 @@ def add(commands, config_help: str) -> None:
     tr.add_argument("--feasibility", help="feasibility table (the workflow's "
                                           "results/feasibility/feasibility.csv), for a method "
                                           "with tasks: feasible")
+    tr.add_argument("--retrain", action="store_true",
+                    help="train even if a published training of the same key exists")
     tr.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    import pandas as pd
+
     from safeshed.case.network import check_fault_buses
     from safeshed.rl.ars import checkpoint_key
     from safeshed.rl.env import env_from_config
-    from safeshed.rl.training import method_tasks, problem_key, train_policy
+    from safeshed.rl.publish import log_to_stderr, reuse_setting, train_or_reuse
+    from safeshed.rl.training import method_tasks
+    from safeshed.rl.trainkey import case_sha256, digest, method_document
 
     seed = integer(args.seed, "--seed", 0)
     n_jobs = integer(args.jobs, "--jobs", 1)
@@ -60,26 +68,31 @@ def run(args: argparse.Namespace) -> None:
                              Path(args.feasibility) if args.feasibility else None)
         # the episode settings of the method's environment, before training
         env_from_config(config.for_method(args.method), case, tasks)
-    key = checkpoint_key(config.ars_args(args.method, seed),
-                         problem_key(config.for_method(args.method), tasks, None))
-    check_run_folder(out, key, args.replace)
+    document = method_document(config, args.method, seed, tasks, case_sha256(config))
+    problem = digest({k: v for k, v in document.items() if k != "ars"})
+    check_run_folder(out, digest(document),
+                     checkpoint_key(config.ars_args(args.method, seed), problem), args.replace)
     compiling_notice()
-    state = train_policy(config, args.method, seed, tasks, out / "policy.npz",
-                         out / "training_log.csv", out / "params.json", out / "checkpoint.npz",
-                         n_jobs=n_jobs, progress=True)
-    last = state.log[-1] if state.log else {}
-    print(f"{args.method} seed {seed}: {state.iteration} iterations, last return "
-          f"{last.get('return_mean', math.nan):.1f}; wrote {out / 'policy.npz'}, "
-          f"{out / 'training_log.csv'}, {out / 'params.json'}")
+    log_to_stderr()
+    outputs = {name: out / name for name in ("policy.npz", "training_log.csv", "params.json")}
+    reused = train_or_reuse(config, args.method, seed, tasks, outputs, out / "checkpoint.npz",
+                            n_jobs, reuse=reuse_setting(config) and not args.retrain,
+                            progress=True)
+    log = pd.read_csv(outputs["training_log.csv"])
+    print(f"{args.method} seed {seed}: {len(log)} iterations "
+          f"{'copied from its published training' if reused else 'trained'}, last return "
+          f"{log['return_mean'].iloc[-1] if len(log) else math.nan:.1f}; wrote "
+          f"{', '.join(map(str, outputs.values()))}")
 
 
 RUN_FILES = ("policy.npz", "training_log.csv", "params.json", "checkpoint.npz")
 
 
-def check_run_folder(out: Path, key: str, replace: bool) -> None:
+def check_run_folder(out: Path, key: str, checkpoint_key: str, replace: bool) -> None:
     """``out`` holds no files of another training (another method, seed or configuration:
-    another key of train_policy's) unless ``replace``, when they are removed; the same
-    training's checkpoint is resumed."""
+    another training ``key`` in its params.json, another ``checkpoint_key`` in its
+    checkpoint) unless ``replace``, when they are removed; the same training's checkpoint is
+    resumed."""
     params, checkpoint = out / "params.json", out / "checkpoint.npz"
     found = [out / name for name in RUN_FILES if (out / name).exists()]
     if not found:
@@ -99,7 +112,7 @@ def check_run_folder(out: Path, key: str, replace: bool) -> None:
             found_key, _ = load_checkpoint(checkpoint)
         except InputError:
             found_key = None
-        if found_key != key:
+        if found_key != checkpoint_key:
             other = "the checkpoint of another training"
     if other is None and not params.exists() and not checkpoint.exists():
         other = f"files of another training ({', '.join(p.name for p in found)})"
