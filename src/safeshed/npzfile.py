@@ -7,7 +7,6 @@ each names its own ``format`` in the JSON document so that one kind is never rea
 from __future__ import annotations
 
 import json
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +31,9 @@ def load_npz(path: str | Path, what: str, fmt: str, keys: tuple[str, ...] = (),
     if not path.is_file():
         raise InputError(f"{what} not found", file=path)
     hint = f"; {fix}" if fix else ""
-    if not zipfile.is_zipfile(path):  # a text file, or another binary: numpy's word is pickle
+    with path.open("rb") as handle:
+        zipped = handle.read(2) == b"PK"
+    if not zipped:  # a text file, or another binary (numpy's word would be pickle)
         raise InputError(f"not a {what} (.npz){hint}", file=path)
     try:
         with np.load(path, allow_pickle=False) as data:

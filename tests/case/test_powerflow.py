@@ -63,8 +63,10 @@ def _write_case39_tables(directory):
 
 def _plain_spec(config, tables):
     config = config.as_dict()
-    config["case"].update(tables_dir=str(tables), motor_buses=[], controlled_buses=[],
-                          observed_buses=[])
+    # a plain power flow: no motors; one controlled and one observed bus, as the schema
+    # requires, which the power flow does not read
+    config["case"].update(tables_dir=str(tables), motor_buses=[], controlled_buses=[4],
+                          observed_buses=[4])
     config["case"]["load_centre"]["buses"] = []
     return checked({"case": config["case"]}).case
 

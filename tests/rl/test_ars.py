@@ -107,7 +107,7 @@ def test_longer_run_resumes_and_shorter_one_is_refused(tmp_path):
 def test_damaged_checkpoint_is_refused_with_the_fix(tmp_path):
     checkpoint = tmp_path / "ckpt.npz"
     checkpoint.write_bytes(b"not a checkpoint")
-    with pytest.raises(InputError, match="not a readable ARS checkpoint.*delete it to start"):
+    with pytest.raises(InputError, match=r"not a ARS checkpoint \(\.npz\).*delete it to start"):
         train(replace(LQR_ARGS, iterations=4), double_integrator(), checkpoint=checkpoint,
               problem_key="lqr")
 

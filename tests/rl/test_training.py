@@ -62,7 +62,7 @@ def test_unknown_method_and_bad_policy_file(tmp_path, tiny_config):
         tiny_config.ars_args("ppo", 0)
     bad = tmp_path / "policy.npz"
     bad.write_bytes(b"junk")
-    with pytest.raises(InputError, match="not a readable policy file"):
+    with pytest.raises(InputError, match=r"not a policy file \(\.npz\)"):
         load_policy(bad, 70, 3)
 
 
