@@ -65,6 +65,9 @@ simulation:
   # The A/C motors' contactor on recovery: 'wecc' (reclose ramp only, WECC) or 'gridpack'
   # (GridPACK's acmotor.cpp: the dropout ramp applies while the voltage rises too).
   contactor_rule: wecc
+  # The base of a GENROU or GENSAL loaded above its MBASE in the power flow: 'psse' (its
+  # MBASE) or 'gridpack' (1.2 |S|, per-unit data unchanged: GridPACK's genrou.cpp, gensal.cpp).
+  machine_base_rule: psse
   # Static loads: shares of P and Q that are constant current and constant power; the rest
   # is constant impedance (the default: all constant impedance).
   static_load:

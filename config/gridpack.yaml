@@ -32,6 +32,9 @@ simulation:
   motor_logic: per_step
   # GridPACK's contactor: the dropout ramp applies while the voltage rises too.
   contactor_rule: gridpack
+  # A GENSAL loaded above its MBASE in the power flow runs on 1.2 |S| (genrou.cpp and
+  # gensal.cpp, load): units 30 and 31 here (tests/case/test_gridpack_case.py).
+  machine_base_rule: gridpack
   # Pm divided by speed, as GridPACK's machine models (the default, said here on purpose).
   swing_equation: power
   # A part B that restarts does not stall again: GridPACK's stall timer runs only while part

@@ -5,11 +5,12 @@ solution its source file stores (config/case/gridpack39/README.md)."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
-from safeshed.case.build import power_balance_error
+from safeshed.case.build import make_case, power_balance_error
 from safeshed.case.network import build_network
 from safeshed.case.powerflow import bus_load_pu, injections, solve_power_flow
 from safeshed.case.tables import read_yaml
@@ -17,7 +18,11 @@ from safeshed.case.ybus import build_ybus, check_connected
 from safeshed.config import read_config
 from safeshed.linalg import polar
 from safeshed.sim import acmotor as am
+from safeshed.sim import integrator as ig
+from safeshed.sim import machines as mc
+from safeshed.sim import model as md
 from safeshed.sim.settings import SimulationSettings
+from safeshed.sim.simulator import Simulator
 
 from conftest import ROOT
 
@@ -45,12 +50,12 @@ def test_the_overlay_selects_the_case_and_gridpack_s_choices(config, project_con
     assert config.case.load_centre == ()
     assert config.case.motor_share == 0.43
     sim: SimulationSettings = config.simulation
-    assert (sim.q0_rule, sim.motor_logic, sim.contactor_rule, sim.swing_equation,
-            sim.b_restall, sim.fault_x_pu) == ("b", "per_step", "gridpack", "power", False,
-                                              1e-9)
+    assert (sim.q0_rule, sim.motor_logic, sim.contactor_rule, sim.machine_base_rule,
+            sim.swing_equation, sim.b_restall, sim.fault_x_pu) == (
+                "b", "per_step", "gridpack", "gridpack", "power", False, 1e-9)
     # everything else is the default configuration's
     assert sim.with_(q0_rule="a", motor_logic="convergent", contactor_rule="wecc",
-                     fault_x_pu=1e-6) == project_config.simulation
+                     machine_base_rule="psse", fault_x_pu=1e-6) == project_config.simulation
     # outputs of their own
     mine, default = config.as_dict(), project_config.as_dict()
     assert config.case.name != project_config.case.name
@@ -179,3 +184,55 @@ def test_the_one_line_diagram_reads_the_case(config):
     diagram = read_diagram(config.as_dict(), ROOT)
     assert len(diagram.buses) == 43 and {504, 507, 508, 518} <= set(diagram.buses)
     assert diagram.load_centre_buses == () and len(diagram.branches) == 50
+
+
+@pytest.fixture(scope="module")
+def gridpack_case(config):
+    return make_case(config)
+
+
+@pytest.mark.parametrize("rule", ["gridpack", "psse"])
+def test_gridpack_s_machine_base_rule_and_the_equilibrium_under_it(config, gridpack_case,
+                                                                   rule):
+    """Under GridPACK's rule units 30 and 31, above their MBASE in the power flow, run on
+    1.2 |S| and the eight others on their MBASE; under PSS/E's all on their MBASE. The
+    initial point is an equilibrium to 1e-10 either way. WSIEG1's valve limit PMAX = 1.01 is
+    violated at the start (unit 31 at Pm0 = 1.12 pu of 612 MVA, widened with a warning) only
+    without the rule: with it a unit the rule rebases starts below 1/1.2 pu and the others
+    below their |S|/MBASE <= 1, so GridPACK's own widening of a violated limit (to GV0 + 0.1,
+    wsieg1.cpp) never acts in this case."""
+    case = gridpack_case
+    net = case.network
+    settings = config.simulation.with_(machine_base_rule=rule, motors=False)
+    if rule == "psse":
+        with pytest.warns(RuntimeWarning, match="WSIEG1 unit 1: GV0 outside"):
+            sim = Simulator(case, settings)
+    else:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            sim = Simulator(case, settings)
+    m = sim.model
+    s_mva = np.array([abs(complex(p, q)) for p, q in zip(case.gen_p_mw, case.gen_q_mvar,
+                                                           strict=True)])
+    above = s_mva > net.gen_mbase_mva
+    assert list(net.bus[net.gen_bus[above]]) == [30, 31]
+    expected = np.where(above & (rule == "gridpack"), 1.2 * s_mva, net.gen_mbase_mva)
+    assert list(m.gr_bus) == list(net.gen_bus)
+    assert np.array_equal(m.gr_p[:, mc.GENROU_MBASE_MVA], expected)
+    assert sim.v0_error_pu < 1e-10
+    ig.derivatives(m)
+    assert np.abs(m.dxs[md.OFF_GR]).max() < 1e-10
+    assert np.abs(m.dxs[md.OFF_G1]).max() < 1e-10
+    pm0 = m.gr_pm0
+    assert (pm0.max() > 1.01) == (rule == "psse")
+    if rule == "gridpack":
+        assert (pm0[above] < 1.0 / 1.2).all()
+
+
+def test_the_machine_base_rule_of_one_unit():
+    assert mc.machine_base_mva(612.0, 742.7, "gridpack") == pytest.approx(1.2 * 742.7)
+    assert mc.machine_base_mva(612.0, 742.7, "psse") == 612.0
+    assert mc.machine_base_mva(612.0, 612.0, "gridpack") == 612.0  # only above it
+    assert mc.machine_base_mva(612.0, 500.0, "gridpack") == 612.0
+    with pytest.raises(ValueError, match="'machine_base_rule'.*'PSSE'"):
+        mc.machine_base_mva(612.0, 742.7, "PSSE")

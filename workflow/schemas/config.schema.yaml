@@ -175,7 +175,8 @@ properties:
     type: object
     additionalProperties: false
     required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, motor_logic,
-               contactor_rule, static_load, fault, network, loss_of_synchronism]
+               contactor_rule, machine_base_rule, static_load, fault, network,
+               loss_of_synchronism]
     properties:
       step_s:
         description: >-
@@ -225,6 +226,12 @@ properties:
           rises too (motors reconnect below Vc1off, before the reclose ramp) and the tripped
           fraction is not forgotten above Vc1on (docs/models.md 6.7)
         enum: [wecc, gridpack]
+      machine_base_rule:
+        description: >-
+          the MVA base of a GENROU or GENSAL whose power-flow |S| exceeds its MBASE. `psse`:
+          its MBASE, as the data give it; `gridpack`: 1.2 |S|, its per-unit data unchanged on
+          that base (GridPACK's genrou.cpp and gensal.cpp, `load`; docs/models.md 2.1)
+        enum: [psse, gridpack]
       static_load:
         type: object
         additionalProperties: false

@@ -60,7 +60,9 @@ _GENROU_FAMILY = {"GENROU": mc.pack_genrou, "GENSAL": gs.pack_gensal}
 _IEEET1_FAMILY = {"IEEET1": ex.pack_ieeet1, "EXDC1": xd.pack_exdc1}
 
 
-def _machine_records(case: Case, models) -> list[tuple[int, dict]]:
+def _machine_records(case: Case, models, base_rule: str = "psse") -> list[tuple[int, dict]]:
+    """The records of ``models`` with their generator's data; ``base_rule`` gives their MVA
+    base (mc.machine_base_mva)."""
     net = case.network
     by_gen = {(int(net.bus[b]), str(g)): k
               for k, (b, g) in enumerate(zip(net.gen_bus, net.gen_id, strict=True))}
@@ -70,7 +72,10 @@ def _machine_records(case: Case, models) -> list[tuple[int, dict]]:
         if model not in models:
             continue
         k = by_gen[(record["gen_bus"], record["gen_id"])]
-        out.append((k, dict(record["params"], model=model, mbase_mva=net.gen_mbase_mva[k],
+        mbase_mva = mc.machine_base_mva(float(net.gen_mbase_mva[k]),
+                                        abs(complex(case.gen_p_mw[k], case.gen_q_mvar[k])),
+                                        base_rule)
+        out.append((k, dict(record["params"], model=model, mbase_mva=mbase_mva,
                             r_source_pu=net.gen_r_source_pu[k],
                             x_source_pu=net.gen_x_source_pu[k])))
     return out
@@ -85,7 +90,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     min_lag = 2.0 * settings.step_s
     s_gen = complex_from(case.gen_p_mw / base, case.gen_q_mvar / base)
 
-    genrou = _machine_records(case, _GENROU_FAMILY)
+    genrou = _machine_records(case, _GENROU_FAMILY, settings.machine_base_rule)
     gencls = _machine_records(case, ("GENCLS",))
     gr_k = np.array([k for k, _ in genrou], dtype=np.int64)
     gc_k = np.array([k for k, _ in gencls], dtype=np.int64)

@@ -131,6 +131,30 @@ _GENCLS_SPEC = (
 )
 
 
+# simulation.machine_base_rule: the base a GENROU or GENSAL runs on
+MACHINE_BASE_RULES = ("psse", "gridpack")
+# GridPACK's factor for a unit loaded above its MBASE (genrou.cpp and gensal.cpp, ``load``)
+GRIDPACK_MBASE_FACTOR = 1.2
+
+
+def machine_base_mva(mbase_mva: float, s_mva: float, rule: str) -> float:
+    """The MVA base a GENROU or GENSAL runs on, its per-unit data unchanged on that base.
+
+    ``rule`` "psse": the record's MBASE (PSS/E has no other). "gridpack": GridPACK's
+    ``GenrouGenerator::load`` and ``GensalGenerator::load`` (``dynamic_simulation_full_y/
+    model_classes/genrou.cpp`` and ``gensal.cpp`` at commit bea5ce1a, "Increase Machine base
+    to 1.2*Sgen if Sgen > MBase") give a unit whose power-flow |S| = ``s_mva`` exceeds its
+    MBASE the base 1.2 |S|, so its reactances and H in MVA terms grow with it (GridPACK's
+    ``classical.cpp`` has no such rule: GENCLS is not passed here).
+    """
+    if rule not in MACHINE_BASE_RULES:
+        raise ValueError(f"'machine_base_rule' must be one of {MACHINE_BASE_RULES}, not "
+                         f"{rule!r}")
+    if rule == "gridpack" and s_mva > mbase_mva:
+        return GRIDPACK_MBASE_FACTOR * s_mva
+    return mbase_mva
+
+
 def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
     """GENROU parameter table [n, GENROU_N_PARAMS] from records with the project's keys,
     with its derived columns filled (genrou_derive).

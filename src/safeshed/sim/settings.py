@@ -19,6 +19,7 @@ class SimulationSettings:
     b_restall: bool
     motor_logic: str
     contactor_rule: str
+    machine_base_rule: str
     static_p_current: float
     static_p_power: float
     static_q_current: float
@@ -67,6 +68,7 @@ def parse_settings(sim: dict) -> SimulationSettings:
         b_restall=sim["b_restall"],
         motor_logic=sim["motor_logic"],
         contactor_rule=sim["contactor_rule"],
+        machine_base_rule=sim["machine_base_rule"],
         static_p_current=float(load["p_current"]),
         static_p_power=float(load["p_power"]),
         static_q_current=float(load["q_current"]),

@@ -40,8 +40,10 @@ discrete memory state), IBLOCK other than 0. GridPACK's table reader fills only 
 point (``yin[0]`` five times); its 39-bus case has no table, DB1 = DB2 = 0 and IBLOCK = 0.
 GridPACK also widens a valve limit the initial point violates to GV0 + 0.1 (PMAX, PMIN; and
 compares GV0 with the rate limits UO, UC alike), where the simulator widens it to GV0 with a
-warning (docs/models.md section 5, PowerWorld's rule): in GridPACK's 39-bus case unit 31, the
-swing, starts above PMAX = 1.01 and keeps 0.1 pu of headroom there, none here.
+warning (docs/models.md section 5, PowerWorld's rule). In GridPACK's 39-bus case neither acts
+once GridPACK's machine-base rule has rebased unit 31, the swing (it starts above PMAX = 1.01
+only on the RAW file's MBASE; config/case/gridpack39/README.md), so the simulator offers no
+GV0 + 0.1 choice.
 """
 
 from __future__ import annotations
