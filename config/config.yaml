@@ -68,6 +68,9 @@ simulation:
   # The base of a GENROU or GENSAL loaded above its MBASE in the power flow: 'psse' (its
   # MBASE) or 'gridpack' (1.2 |S|, per-unit data unchanged: GridPACK's genrou.cpp, gensal.cpp).
   machine_base_rule: psse
+  # GENROU and GENSAL saturation: 'psse' (PSS/E's scaled quadratic) or 'gridpack' (E'q S(E'q)
+  # on the d axis only, S(x) = B (x - A)^2: GridPACK's genrou.cpp, gensal.cpp).
+  machine_saturation: psse
   # Static loads: shares of P and Q that are constant current and constant power; the rest
   # is constant impedance (the default: all constant impedance).
   static_load:

@@ -35,6 +35,8 @@ simulation:
   # A GENSAL loaded above its MBASE in the power flow runs on 1.2 |S| (genrou.cpp and
   # gensal.cpp, load): units 30 and 31 here (tests/case/test_gridpack_case.py).
   machine_base_rule: gridpack
+  # GridPACK's GENSAL saturation, E'q S(E'q) with S(x) = B (x - A)^2 (gensal.cpp, Sat).
+  machine_saturation: gridpack
   # Pm divided by speed, as GridPACK's machine models (the default, said here on purpose).
   swing_equation: power
   # A part B that restarts does not stall again: GridPACK's stall timer runs only while part

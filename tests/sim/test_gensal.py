@@ -49,10 +49,20 @@ def derivatives(p, x, v, efd, pm, impl):
     return dx
 
 
-def gensal_by_hand(state, v, efd, pm, c):
+def gridpack_sat(x, s10, s12):
+    """GridPACK's GensalGenerator::Sat (gensal.cpp at bea5ce1a), as written there."""
+    a_ = s12 / s10 - 1.0
+    b_ = -2 * s12 / s10 + 2.4
+    c_ = s12 / s10 - 1.44
+    a = (-b_ - math.sqrt(b_ * b_ - 4 * a_ * c_)) / (2 * a_)
+    b = s10 / ((1.0 - a) * (1.0 - a))
+    return b * max(x - a, 0.0) ** 2
+
+
+def gensal_by_hand(state, v, efd, pm, c, saturation="psse"):
     """PSS/E GENSAL (the docstring of safeshed.sim.gensal), in its own states
     (delta, dw, E'q, psi_kd, psi''_q): their derivatives at terminal voltage v (machine
-    base, network frame)."""
+    base, network frame); ``saturation`` "gridpack": GridPACK's E'q Sat(E'q) in XadIfd."""
     delta, dw, eqp, psikd, psiqpp = state
     xd, xq, xdp, xpp, xl, ra = c["xd_pu"], c["xq_pu"], c["xdp_pu"], c["xdpp_pu"], c["xl_pu"], 0.003
     psidpp = eqp * (xpp - xl) / (xdp - xl) + psikd * (xdp - xpp) / (xdp - xl)
@@ -63,6 +73,8 @@ def gensal_by_hand(state, v, efd, pm, c):
     i_d, i_q = i_dq.real, i_dq.imag
     a, b = fit_scaled_quadratic(1.0, c["s10"], 1.2, c["s12"])
     sat_term = b * (eqp - a) ** 2 if eqp > a else 0.0  # E'q S(E'q)
+    if saturation == "gridpack":
+        sat_term = eqp * gridpack_sat(eqp, c["s10"], c["s12"])
     gamma_d = (xdp - xpp) / (xdp - xl) ** 2
     xadifd = eqp + sat_term + (xd - xdp) * (i_d + gamma_d * (eqp - psikd - (xdp - xl) * i_d))
     te = psidpp * i_q - psiqpp * i_d
@@ -168,3 +180,51 @@ def test_pack_names_gensal_and_its_keys():
         gs.pack_gensal([record(model="GENROU")])
     with pytest.warns(RuntimeWarning, match="GENSAL unit 0: x_source_pu"):
         gs.pack_gensal([record(x_source_pu=0.3)])
+
+
+@pytest.mark.parametrize("saturation", ["psse", "gridpack"])
+def test_gridpack_s_saturation_form(impl, saturation):
+    """simulation.machine_saturation: the steady state holds and every derivative away from
+    it is the by-hand GENSAL with GridPACK's Sat written as gensal.cpp has it; the two forms
+    meet at E'q = 1.0 and 1.2 and differ between."""
+    p = gs.pack_gensal([record()], saturation=saturation)
+    x0, efd0, pm0 = steady(p, impl)
+    assert np.max(np.abs(derivatives(p, x0, np.array([V0]), efd0, pm0, impl))) < 1e-12
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        x = x0 * (1.0 + 0.1 * rng.standard_normal(x0.shape))
+        v = V0 * (0.7 + 0.3 * rng.random()) * cmath.exp(0.2j * rng.standard_normal())
+        efd, pm = efd0 + 0.4 * rng.standard_normal(1), pm0 + 0.2 * rng.standard_normal(1)
+        dx = derivatives(p, x, np.array([v]), efd, pm, impl)
+        expected = gensal_by_hand(as_gensal_states(x[0]), v, efd[0], pm[0], GRIDPACK,
+                                  saturation)
+        np.testing.assert_allclose(as_gensal_states(dx[0]), expected, rtol=1e-12, atol=1e-12)
+    a, b = fit_scaled_quadratic(1.0, 0.05, 1.2, 0.3)
+    for x, same in ((1.0, True), (1.2, True), (1.1, False), (1.3, False)):
+        psse = b * (x - a) ** 2
+        gridpack = x * gridpack_sat(x, 0.05, 0.3)
+        assert (abs(psse - gridpack) < 1e-12) == same, x
+
+
+def test_gridpack_s_saturation_on_genrou(impl):
+    """GridPACK's GENROU (genrou.cpp, LadIfd) saturates as its GENSAL: against the same
+    GENROU unsaturated, only dE'q/dt differs, by -E'q Sat(E'q)/T'do."""
+    genrou = dict(model="GENROU", mbase_mva=MBASE, r_source_pu=0.003, x_source_pu=0.2,
+                  td0p_s=7.0, td0pp_s=0.03, tq0p_s=0.75, tq0pp_s=0.05, h_s=3.0, d_pu=1.0,
+                  xd_pu=1.2, xq_pu=0.8, xdp_pu=0.22, xqp_pu=0.5, xdpp_pu=0.2, xl_pu=0.16,
+                  s10=0.05, s12=0.3)
+    p = mach.pack_genrou([genrou], saturation="gridpack")
+    off = mach.pack_genrou([dict(genrou, s10=0.0, s12=0.0)])
+    assert p[0, mach.GENROU_G_QD] == 0.0
+    x0, efd0, pm0 = steady(p, impl)
+    assert np.max(np.abs(derivatives(p, x0, np.array([V0]), efd0, pm0, impl))) < 1e-12
+    x = x0 * 1.05
+    dx, dx_off = (derivatives(q, x, np.array([V0]), efd0, pm0, impl) for q in (p, off))
+    eqp = x[0, mach.GENROU_EQP_PU]
+    changed = np.zeros(dx.shape[1], dtype=bool)
+    changed[mach.GENROU_EQP_PU] = True
+    np.testing.assert_array_equal(dx[0, ~changed], dx_off[0, ~changed])
+    assert dx[0, mach.GENROU_EQP_PU] - dx_off[0, mach.GENROU_EQP_PU] == pytest.approx(
+        -eqp * gridpack_sat(eqp, 0.05, 0.3) / 7.0, rel=1e-10)
+    with pytest.raises(ValueError, match="'machine_saturation'"):
+        mach.pack_genrou([genrou], saturation="GridPACK")

@@ -175,8 +175,8 @@ properties:
     type: object
     additionalProperties: false
     required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, motor_logic,
-               contactor_rule, machine_base_rule, static_load, fault, network,
-               loss_of_synchronism]
+               contactor_rule, machine_base_rule, machine_saturation, static_load, fault,
+               network, loss_of_synchronism]
     properties:
       step_s:
         description: >-
@@ -231,6 +231,14 @@ properties:
           the MVA base of a GENROU or GENSAL whose power-flow |S| exceeds its MBASE. `psse`:
           its MBASE, as the data give it; `gridpack`: 1.2 |S|, its per-unit data unchanged on
           that base (GridPACK's genrou.cpp and gensal.cpp, `load`; docs/models.md 2.1)
+        enum: [psse, gridpack]
+      machine_saturation:
+        description: >-
+          the saturation of GENROU and GENSAL. `psse`: PSS/E's, the scaled quadratic
+          S(x) = B(x − A)²/x through S(1.0) and S(1.2), of |ψ''| on both axes (GENROU) or of
+          E'q on the d axis (GENSAL); `gridpack`: GridPACK's for both (genrou.cpp, gensal.cpp),
+          E'q·S(E'q) on the d axis only with S(x) = B(x − A)² through the same two points
+          (docs/models.md 2a)
         enum: [psse, gridpack]
       static_load:
         type: object

@@ -94,7 +94,9 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
     gencls = _machine_records(case, ("GENCLS",))
     gr_k = np.array([k for k, _ in genrou], dtype=np.int64)
     gc_k = np.array([k for k, _ in gencls], dtype=np.int64)
-    gr_p = _pack_family(_GENROU_FAMILY, [r for _, r in genrou], mc.GENROU_N_PARAMS)
+    gr_p = _pack_family({model: partial(pack, saturation=settings.machine_saturation)
+                         for model, pack in _GENROU_FAMILY.items()},
+                        [r for _, r in genrou], mc.GENROU_N_PARAMS)
     gc_p = mc.pack_gencls([r for _, r in gencls])
     gr_bus = net.gen_bus[gr_k]
     gc_bus = net.gen_bus[gc_k]

@@ -41,8 +41,10 @@ kernels: one network interface, one exciter and governor coupling, one initialis
 Efd0 = E'q0 (1 + S(E'q0)) + (Xd - X'd) Id0).
 
 GridPACK departs from PSS/E in its saturation: its Sat(x) = B (x - A)^2 is fitted through
-(1.0, S(1.0)), (1.2, S(1.2)) and multiplied by E'q, which agrees with PSS/E at those two points
-only. PSS/E's form is the one here.
+(1.0, S(1.0)), (1.2, S(1.2)) and multiplied by E'q, which agrees with PSS/E at those two
+points only.
+PSS/E's form is the default; ``simulation.machine_saturation: gridpack`` selects GridPACK's
+(machines.finish_genrou_rows).
 """
 
 from __future__ import annotations
@@ -76,7 +78,8 @@ _SPEC = (
 )
 
 
-def pack_gensal(records: Sequence[Mapping[str, object]]) -> np.ndarray:
+def pack_gensal(records: Sequence[Mapping[str, object]], saturation: str = "psse"
+                ) -> np.ndarray:
     """GENSAL units as rows of the GENROU table [n, GENROU_N_PARAMS] (see the module's
     docstring); the same checks and warnings as pack_genrou, naming GENSAL."""
     model = "GENSAL"
@@ -84,4 +87,4 @@ def pack_gensal(records: Sequence[Mapping[str, object]]) -> np.ndarray:
     table[:, mc.GENROU_XQP_PU] = table[:, mc.GENROU_XPP_PU]
     table[:, mc.GENROU_TQ0P_S] = table[:, mc.GENROU_TQ0PP_S]
     table[:, mc.GENROU_SAT_ON_EQP] = 1.0
-    return mc.finish_genrou_rows(model, table)
+    return mc.finish_genrou_rows(model, table, saturation)

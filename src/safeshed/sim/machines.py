@@ -58,8 +58,10 @@ GENROU_SAT_A_PU = 14  # scaled-quadratic fit of S(1.0), S(1.2)
 GENROU_SAT_B = 15
 GENROU_TORQUE_FORM = 16  # 1: ANDES-style torque-form swing equation; 0: PSS/E power form
 # 1: saturation as GENSAL has it, E'q*S(E'q) on the d axis only (safeshed.sim.gensal); 0: GENROU's
-# S(|psi''|) on both axes
+# S(|psi''|) on both axes; 2: GridPACK's, E'q*S(E'q) on the d axis only with S(x) = B (x - A)^2
+# (GENROU_SAT_A_PU, _B fitted so; simulation.machine_saturation, finish_genrou_rows)
 GENROU_SAT_ON_EQP = 17
+SAT_GRIDPACK = 2.0
 # Constants of the equations, derived from the columns above by pack_genrou (genrou_derive)
 GENROU_GAMMA_D = 18  # (X'd - X'') / (X'd - Xl)^2
 GENROU_GAMMA_Q = 19  # (X'q - X'') / (X'q - Xl)^2
@@ -155,7 +157,8 @@ def machine_base_mva(mbase_mva: float, s_mva: float, rule: str) -> float:
     return mbase_mva
 
 
-def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
+def pack_genrou(records: Sequence[Mapping[str, object]], saturation: str = "psse"
+                ) -> np.ndarray:
     """GENROU parameter table [n, GENROU_N_PARAMS] from records with the project's keys,
     with its derived columns filled (genrou_derive).
 
@@ -165,13 +168,35 @@ def pack_genrou(records: Sequence[Mapping[str, object]]) -> np.ndarray:
     """
     model = "GENROU"
     table = read_records(model, records, _GENROU_SPEC, _GENROU_S12 + 1, require_model=True)
-    return finish_genrou_rows(model, table)
+    return finish_genrou_rows(model, table, saturation)
 
 
-def finish_genrou_rows(model: str, table: np.ndarray) -> np.ndarray:
+# simulation.machine_saturation: the saturation form of GENROU and GENSAL
+MACHINE_SATURATIONS = ("psse", "gridpack")
+
+
+def finish_genrou_rows(model: str, table: np.ndarray, saturation: str = "psse") -> np.ndarray:
     """Check a table read with the columns of _GENROU_SPEC (GENROU or GENSAL, whose pack fills
     its q-axis columns first), fit the saturation, drop the packing columns and fill the
-    derived ones."""
+    derived ones.
+
+    ``saturation`` "psse": each model's PSS/E form, the scaled quadratic x S(x) = B (x - A)^2
+    through (1.0, S(1.0)), (1.2, S(1.2)), of |psi''| on both axes for GENROU and of E'q on the
+    d axis for GENSAL. "gridpack": GridPACK's form for both (``GenrouGenerator::Sat`` and
+    ``GensalGenerator::Sat`` with the ``LadIfd`` lines of genrou.cpp and gensal.cpp at
+    bea5ce1a): XadIfd gains E'q S(E'q) on the d axis only, with S(x) = B (x - A)^2 itself
+    through the two points (so E'q S(E'q) meets the PSS/E term B (x - A)^2 at the two points
+    only). It is fitted here as the scaled quadratic through (1.0, S(1.0)) and
+    (1.2, S(1.2)/1.2), whose x S(x) is that B (x - A)^2; the kernels multiply by E'q again
+    (GENROU_SAT_ON_EQP = SAT_GRIDPACK).
+    """
+    if saturation not in MACHINE_SATURATIONS:
+        raise ValueError(f"'machine_saturation' must be one of {MACHINE_SATURATIONS}, not "
+                         f"{saturation!r}")
+    s12_scale = 1.0
+    if saturation == "gridpack":
+        table[:, GENROU_SAT_ON_EQP] = SAT_GRIDPACK
+        s12_scale = 1.0 / 1.2
     for unit, row in enumerate(table):
         xl, xpp = row[GENROU_XL_PU], row[GENROU_XPP_PU]
         xdp, xqp = row[GENROU_XDP_PU], row[GENROU_XQP_PU]
@@ -190,10 +215,20 @@ def finish_genrou_rows(model: str, table: np.ndarray) -> np.ndarray:
                           f"xdpp_pu = {xpp}; the Norton reactance uses xdpp_pu",
                           RuntimeWarning, stacklevel=3)
         row[GENROU_SAT_A_PU], row[GENROU_SAT_B] = fit_unit_saturation(
-            model, unit, "s12", 1.0, row[_GENROU_S10], 1.2, row[_GENROU_S12])
+            model, unit, "s12", 1.0, row[_GENROU_S10], 1.2, row[_GENROU_S12] * s12_scale)
     table = np.ascontiguousarray(table[:, :GENROU_N_PARAMS])
     genrou_derive(table)
     return table
+
+
+@njit(cache=True, _nrt=False)
+def _eqp_saturation(eqp, p, i):
+    """S(E'q) of a unit saturated on E'q: PSS/E's scaled quadratic, or GridPACK's
+    B (E'q - A)^2 (finish_genrou_rows)."""
+    sat = scaled_quadratic(eqp, p[i, GENROU_SAT_A_PU], p[i, GENROU_SAT_B])
+    if p[i, GENROU_SAT_ON_EQP] == SAT_GRIDPACK:
+        sat *= eqp
+    return sat
 
 
 @njit(cache=True)
@@ -269,7 +304,7 @@ def _genrou_algebra(x, p, i, rot, v):
     i_q = i_dq.imag
     eqp = x[i, GENROU_EQP_PU]
     if p[i, GENROU_SAT_ON_EQP] != 0.0:  # GENSAL: E'q*S(E'q), d axis only (g_qd = 0)
-        sat = scaled_quadratic(eqp, p[i, GENROU_SAT_A_PU], p[i, GENROU_SAT_B])
+        sat = _eqp_saturation(eqp, p, i)
         sat_d = eqp * sat
     else:
         sat = scaled_quadratic(magnitude(complex(psi_d, psi_q)), p[i, GENROU_SAT_A_PU],
@@ -399,9 +434,7 @@ def genrou_init(p, v0, s0_sys, base_mva):
         x0[i, GENROU_PSIKD_PU] = eqp0 - (xdp - xl) * i_d0
         x0[i, GENROU_PSIKQ_PU] = edp0 + (xqp - xl) * i_q0
         if p[i, GENROU_SAT_ON_EQP] != 0.0:  # GENSAL: E'q0 (1 + S(E'q0)) + (Xd - X'd) Id0
-            efd0[i] = (eqp0 * (1.0 + scaled_quadratic(eqp0, p[i, GENROU_SAT_A_PU],
-                                                      p[i, GENROU_SAT_B]))
-                       + (xd - xdp) * i_d0)
+            efd0[i] = eqp0 * (1.0 + _eqp_saturation(eqp0, p, i)) + (xd - xdp) * i_d0
         else:
             efd0[i] = (1.0 + sat0) * psi_dq.real + (xd - xpp) * i_d0
         pm0[i] = (psi0 * i_t.conjugate()).real

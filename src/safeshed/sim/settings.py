@@ -20,6 +20,7 @@ class SimulationSettings:
     motor_logic: str
     contactor_rule: str
     machine_base_rule: str
+    machine_saturation: str
     static_p_current: float
     static_p_power: float
     static_q_current: float
@@ -69,6 +70,7 @@ def parse_settings(sim: dict) -> SimulationSettings:
         motor_logic=sim["motor_logic"],
         contactor_rule=sim["contactor_rule"],
         machine_base_rule=sim["machine_base_rule"],
+        machine_saturation=sim["machine_saturation"],
         static_p_current=float(load["p_current"]),
         static_p_power=float(load["p_power"]),
         static_q_current=float(load["q_current"]),
