@@ -12,18 +12,23 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from safeshed.case.build import make_case
+from safeshed.config import read_config
 from safeshed.export.gridpack_run import (
     GRIDPACK_COMMIT,
     difference,
     gridpack_dyr,
     read_output,
+    single_motor_records,
     variant,
     write_inputs,
 )
 from safeshed.sim.simulator import Fault, Simulator
+
+from conftest import ROOT
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "gridpack"
 RUNS = json.loads((DATA / "runs.json").read_text())
@@ -39,6 +44,11 @@ BOUNDS_PU = {
     "exc_nosat_mbase_bus15": 0.008,  # measured 0.0052 pu
     "exc_mbase_bus15": None,  # GENROU saturation, each its own form: 0.0208 pu
     "no_gov_bus15": None,  # without GridPACK's MBASE rule in safeshed: 0.0178 pu
+    # exc_mbase_bus15 with machine_base_rule and machine_saturation: gridpack in safeshed
+    "exc_mbase_gpsat_bus15": 0.008,  # measured 0.0052 pu
+    # the GridPACK case, its own settings, motors on (finding 5): 0.138 and 0.085 pu
+    "gpcase_bus4": None,
+    "gpcase_bus7": None,
 }
 
 
@@ -47,8 +57,26 @@ def case(project_config):
     return make_case(project_config)
 
 
-def _run_case(case, run):
-    return variant(case, **run["variant"])
+@pytest.fixture(scope="module")
+def gridpack_config():
+    return read_config([ROOT / "config" / "config.yaml", ROOT / "config" / "gridpack.yaml"])
+
+
+@pytest.fixture(scope="module")
+def gridpack_case(gridpack_config):
+    return make_case(gridpack_config)
+
+
+@pytest.fixture
+def run_setup(request, case, project_config):
+    """(case as varied, configuration) of a run: the default case, or the GridPACK case
+    (``"case": "gridpack"``)."""
+    def setup(run):
+        if run.get("case") == "gridpack":
+            return (variant(request.getfixturevalue("gridpack_case"), **run["variant"]),
+                    request.getfixturevalue("gridpack_config"))
+        return variant(case, **run["variant"]), project_config
+    return setup
 
 
 def test_dyr_has_one_record_per_line_and_the_motor_share(case):
@@ -70,22 +98,28 @@ def test_the_data_record_the_gridpack_commit():
 
 
 @pytest.mark.parametrize("name", sorted(CONFIGURATIONS))
-def test_committed_inputs_are_what_the_driver_writes(case, project_config, name, tmp_path):
+def test_committed_inputs_are_what_the_driver_writes(run_setup, name, tmp_path):
     run = CONFIGURATIONS[name]
-    sim = project_config.simulation
-    write_inputs(_run_case(case, run), tmp_path, fault_bus=run["fault_bus"],
+    run_case, config = run_setup(run)
+    sim = config.simulation
+    # the GridPACK case as GridPACK's own inputs have it: one record per motor bus
+    gp_case, ac_perc = (single_motor_records(run_case) if run.get("case") == "gridpack"
+                        else (run_case, 1.0))
+    write_inputs(gp_case, tmp_path, fault_bus=run["fault_bus"],
                  fault_start_s=sim.fault_start_s, fault_duration_s=run["duration_s"],
-                 horizon_s=run["horizon_s"], step_s=sim.step_s, motors=run["motors"])
+                 horizon_s=run["horizon_s"], step_s=sim.step_s, motors=run["motors"],
+                 ac_perc=ac_perc)
     for f in ("case.raw", "case.dyr", "input.xml"):
         assert (tmp_path / f).read_text() == (DATA / name / f).read_text(), f
 
 
 @pytest.mark.parametrize("name", sorted(CONFIGURATIONS))
-def test_safeshed_against_gridpack(case, project_config, name):
+def test_safeshed_against_gridpack(run_setup, name):
     run = CONFIGURATIONS[name]
-    sim = project_config.simulation
+    run_case, config = run_setup(run)
+    sim = config.simulation
     settings = sim.with_(horizon_s=run["horizon_s"], motors=run["motors"], **run["settings"])
-    tr = Simulator(_run_case(case, run), settings).simulate(
+    tr = Simulator(run_case, settings).simulate(
         Fault(run["fault_bus"], run["duration_s"], sim.fault_start_s))
     gp = read_output(DATA / name / "voltages.csv")
     diff = difference(gp, tr.t_s, tr.bus, tr.v_pu, start_s=sim.fault_start_s,
@@ -99,3 +133,24 @@ def test_safeshed_against_gridpack(case, project_config, name):
         # a known disagreement: far outside what the agreeing configurations reach
         bounds = [b for b in BOUNDS_PU.values() if b is not None]
         assert diff["aligned_max_dv_pu"] > 2 * max(bounds), diff
+
+
+def test_single_motor_records_are_gridpack_s_load_records(gridpack_case):
+    """The GridPACK case's split motor buses merged back into the source file's single
+    records, the motor at AC_PERC = 0.43 of each, every other record as it was."""
+    net = gridpack_case.network
+    merged, ac_perc = single_motor_records(gridpack_case)
+    out = merged.network
+    assert ac_perc == 0.43
+    for b in set(net.motor_buses.tolist()):
+        rows = net.load_bus == b
+        one = out.load_bus == b
+        assert one.sum() == 1 and rows.sum() == 2
+        assert str(out.load_kind[one][0]) == "motor" and str(out.load_id[one][0]) == "1"
+        assert out.load_p_mw[one][0] == pytest.approx(net.load_p_mw[rows].sum(), rel=1e-15)
+        assert out.load_q_mvar[one][0] == pytest.approx(net.load_q_mvar[rows].sum(), rel=1e-15)
+        motor = rows & (net.load_kind == "motor")
+        assert net.load_p_mw[motor][0] == pytest.approx(0.43 * out.load_p_mw[one][0])
+    others = ~np.isin(net.load_bus, net.motor_buses)
+    assert np.array_equal(out.load_p_mw[~np.isin(out.load_bus, net.motor_buses)],
+                          net.load_p_mw[others])

@@ -43,8 +43,10 @@ import numpy as np
 
 from safeshed.atomic import atomic_path
 from safeshed.case.artifact import Case
+from safeshed.case.network import MOTOR, STATIC
 from safeshed.errors import InputError
 from safeshed.export.psse import dyr_text, write_raw
+from safeshed.sim.machines import machine_base_mva
 
 # The GridPACK snapshot the build script was checked with and the data were made with.
 GRIDPACK_COMMIT = "bea5ce1a5e2769b2173f8d7b47fe13481b7bbb8f"
@@ -96,13 +98,17 @@ def variant(case: Case, *, governors: bool = True, exciters: bool = True,
     * ``classical``: every GENROU replaced by a GENCLS with its H and D and X' = X'd as
       ZSORCE (what both simulators' GENCLS use), so only the network, the swing equation
       and the fault are compared.
-    * ``gridpack_mbase``: GridPACK's rule in ``genrou.cpp`` and ``gensal.cpp`` (``load``):
-      a GENROU whose power-flow |S| exceeds its MBASE runs on MBASE = 1.2 |S|, its
+    * ``gridpack_mbase``: GridPACK's rule in ``genrou.cpp`` and ``gensal.cpp`` (``load``)
+      written into the case's MBASE (safeshed.sim.machines.machine_base_mva, which
+      ``simulation.machine_base_rule: gridpack`` applies in the simulator without changing
+      the case): a GENROU whose power-flow |S| exceeds its MBASE runs on MBASE = 1.2 |S|, its
       parameters unchanged per unit of the new base (reactances and H scale with it). PSS/E
       has no such rule. GridPACK reading the varied case gives the same run (the rule does
       not fire again), which is how the data check it.
     * ``saturation`` False: S(1.0) = S(1.2) = 0 on every GENROU (both simulators then skip
-      the machines' saturation; their saturation functions differ, docs/simulator.md).
+      the machines' saturation; their saturation functions differ, docs/simulator.md). Not
+      on GENSAL: GridPACK's ``GensalGenerator::Sat`` fits its curve without checking for
+      S(1.0) = S(1.2) = 0 and divides 0 by 0 there.
     """
     net = case.network
     dynamics = dict(case.dynamics)
@@ -118,10 +124,10 @@ def variant(case: Case, *, governors: bool = True, exciters: bool = True,
     machines = []
     for record in dynamics["machines"]:
         k = row[(int(record["gen_bus"]), str(record["gen_id"]))]
-        if record["model"] == "GENROU" and gridpack_mbase:
-            s_mva = abs(complex(case.gen_p_mw[k], case.gen_q_mvar[k]))
-            if s_mva > mbase[k]:
-                mbase[k] = 1.2 * s_mva
+        if record["model"] in ("GENROU", "GENSAL") and gridpack_mbase:
+            mbase[k] = machine_base_mva(float(mbase[k]),
+                                        abs(complex(case.gen_p_mw[k], case.gen_q_mvar[k])),
+                                        "gridpack")
         if record["model"] == "GENROU" and not saturation:
             record = {**record, "params": {**record["params"], "s10": 0.0, "s12": 0.0}}
         if record["model"] == "GENROU" and classical:
@@ -138,6 +144,49 @@ def variant(case: Case, *, governors: bool = True, exciters: bool = True,
     network = replace(net, gen_x_source_pu=x_source, gen_r_source_pu=r_source,
                       gen_mbase_mva=mbase)
     return replace(case, network=network, dynamics=dynamics)
+
+
+def single_motor_records(case: Case) -> tuple[Case, float]:
+    """The case with each motor bus's load records merged into one motor record, as
+    GridPACK's own inputs have them, and the AC_PERC that gives the case's motor share.
+
+    The case splits a motor bus's load into a motor record and a static one
+    (``case.motor_share``); GridPACK's 39-bus RAW has one record per bus and its ACMTBLU1 takes
+    AC_PERC of it, the rest of the record a constant admittance (``acmotor.cpp``,
+    ``dsf_components.cpp``). Both give the same model; this writes it GridPACK's way. The
+    merged record keeps the static record's ID. Raises if the motor buses' shares differ (one
+    AC_PERC serves all) or a motor bus has records of another kind.
+    """
+    net = case.network
+    kinds = np.asarray(net.load_kind).astype(str)
+    motor_buses = sorted({int(b) for b in np.asarray(net.load_bus)[kinds == MOTOR]})
+    keep, shares = [], []
+    p_mw = np.array(net.load_p_mw, dtype=float)
+    q_mvar = np.array(net.load_q_mvar, dtype=float)
+    kind_out = kinds.copy()
+    for b in motor_buses:
+        rows = np.flatnonzero(np.asarray(net.load_bus) == b)
+        motor = [r for r in rows if kinds[r] == MOTOR]
+        static = [r for r in rows if kinds[r] == STATIC]
+        if len(motor) != 1 or len(static) > 1 or len(motor) + len(static) != len(rows):
+            raise InputError("a motor bus needs one motor record and at most one static one",
+                             field="load records", value=int(net.bus[b]))
+        first = (static or motor)[0]
+        shares.append(p_mw[motor[0]] / p_mw[rows].sum())
+        p_mw[first], q_mvar[first] = p_mw[rows].sum(), q_mvar[rows].sum()
+        kind_out[first] = MOTOR
+        keep.append(first)
+    drop = {int(r) for b in motor_buses
+            for r in np.flatnonzero(np.asarray(net.load_bus) == b)} - set(keep)
+    rows = np.array([r for r in range(len(net.load_bus)) if r not in drop], dtype=np.int64)
+    if shares and max(shares) - min(shares) > 1e-12:
+        raise InputError("the motor buses' motor shares differ; GridPACK's AC_PERC is one "
+                         "number here", field="case.motor_share", value=shares)
+    network = replace(net, load_bus=np.asarray(net.load_bus)[rows],
+                      load_id=np.asarray(net.load_id)[rows], load_kind=kind_out[rows],
+                      load_p_mw=p_mw[rows], load_q_mvar=q_mvar[rows])
+    # 12 digits: the share as configured (0.43), not its product's rounding
+    return replace(case, network=network), (round(float(shares[0]), 12) if shares else 1.0)
 
 
 def fault_branch(case: Case, bus: int) -> tuple[int, int]:

@@ -10,6 +10,8 @@ own drift before the fault subtracted bus by bus: GridPACK starts from its power
 without an exact dynamic equilibrium). Writes tests/data/gridpack/findings.csv (the table
 docs/simulator.md quotes); with --data also the trajectories of DATA_RUNS with their inputs
 (tests/data/gridpack/<name>/), which tests/export/test_gridpack_peer.py compares against.
+With --only NAME..., only those configurations or data runs, the others kept as the files
+have them.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from safeshed.atomic import atomic_path
 from safeshed.case.build import make_case
 from safeshed.config import read_config
 from safeshed.export.gridpack_run import (
@@ -30,6 +33,7 @@ from safeshed.export.gridpack_run import (
     difference,
     read_output,
     run_gridpack,
+    single_motor_records,
     variant,
     write_inputs,
 )
@@ -40,6 +44,9 @@ DATA = ROOT / "tests" / "data" / "gridpack"
 
 # name: (variant switches, safeshed settings changes, GridPACK switches, fault bus, duration)
 NOGOV = dict(governors=False)
+# GridPACK's simulation choices, as config/gridpack.yaml selects them
+GRIDPACK_CHOICES = dict(q0_rule="b", motor_logic="per_step", contactor_rule="gridpack",
+                        machine_base_rule="gridpack")
 STATIC = dict(motors=False)
 MOTORS = dict(motors=True)
 CONFIGS = {
@@ -69,6 +76,29 @@ CONFIGS = {
     "motors_mbase_nosat_q0b_perstep": (dict(NOGOV, gridpack_mbase=True, saturation=False),
                                        dict(MOTORS, q0_rule="b", motor_logic="per_step"),
                                        MOTORS, 4, 0.15),
+    # GENROU saturation in GridPACK's form in safeshed too (simulation.machine_saturation)
+    "exc_mbase_gpsat": (NOGOV, dict(STATIC, machine_base_rule="gridpack",
+                                    machine_saturation="gridpack"), {}, 4, 0.15),
+    # + GridPACK's contactor rule, the MBASE rule as safeshed's setting (the case unchanged)
+    "motors_gridpack_choices": (NOGOV, dict(MOTORS, **GRIDPACK_CHOICES), MOTORS, 4, 0.15),
+    # + GridPACK's saturation form: every GridPACK choice safeshed offers
+    "motors_gridpack_choices_gpsat": (NOGOV, dict(MOTORS, **GRIDPACK_CHOICES,
+                                                  machine_saturation="gridpack"), MOTORS, 4,
+                                      0.15),
+}
+# The GridPACK case (config/gridpack.yaml, whose simulation settings are GridPACK's choices),
+# every model on: name: (variant switches, safeshed settings changes, motors, fault bus,
+# duration). GridPACK reads it as its own inputs have it, one load record per motor bus with
+# AC_PERC = the case's motor share, 0.43 (gridpack_run.single_motor_records).
+CASE_CONFIGS = {
+    "gpcase_bus4": ({}, {}, True, 4, 0.15),
+    "gpcase_bus7": ({}, {}, True, 7, 0.15),
+    # the motors as static loads in both: the machines, exciters and governors alone
+    "gpcase_static_bus4": ({}, {}, False, 4, 0.15),
+    # safeshed without the MBASE rule (PSS/E's MBASE) or without GridPACK's saturation
+    # form, GridPACK as always
+    "gpcase_psse_base_bus4": ({}, dict(machine_base_rule="psse"), True, 4, 0.15),
+    "gpcase_psse_sat_bus4": ({}, dict(machine_saturation="psse"), True, 4, 0.15),
 }
 # Runs kept under tests/data/gridpack/<name>/ (inputs and GridPACK's voltages) for
 # tests/export/test_gridpack_peer.py, on faults no test tunes to: three configurations where
@@ -87,6 +117,17 @@ DATA_RUNS = {
                             motors=False, fault_bus=15, duration_s=0.10, horizon_s=5.0),
     "no_gov_bus15": dict(variant=dict(governors=False), settings={}, motors=False,
                          fault_bus=15, duration_s=0.10, horizon_s=5.0),
+    # exc_mbase_bus15 with GridPACK's MBASE rule and saturation form as safeshed's settings
+    "exc_mbase_gpsat_bus15": dict(
+        variant=dict(governors=False), settings=dict(machine_base_rule="gridpack",
+                                                     machine_saturation="gridpack"),
+        motors=False, fault_bus=15, duration_s=0.10, horizon_s=5.0),
+    # the GridPACK case with its own settings, every model on, the motors at AC_PERC 0.43
+    # of single load records (kept as evidence of the motors' disagreement)
+    "gpcase_bus4": dict(case="gridpack", variant={}, settings={}, motors=True, fault_bus=4,
+                        duration_s=0.15, horizon_s=5.0),
+    "gpcase_bus7": dict(case="gridpack", variant={}, settings={}, motors=True, fault_bus=7,
+                        duration_s=0.15, horizon_s=5.0),
 }
 HORIZON_S = 5.0
 EVERY = 2  # data files keep every second step (10 ms)
@@ -105,11 +146,12 @@ def at_1_35(gp, tr, end_s, step_s):
 
 
 def run_both(base, sim, dsf_x, folder, *, switches, changes, motors, bus, duration_s,
-             horizon_s):
+             horizon_s, single_records=False):
     case = variant(base, **switches)
-    xml = write_inputs(case, folder, fault_bus=bus, fault_start_s=sim.fault_start_s,
+    gp_case, ac_perc = single_motor_records(case) if single_records else (case, 1.0)
+    xml = write_inputs(gp_case, folder, fault_bus=bus, fault_start_s=sim.fault_start_s,
                        fault_duration_s=duration_s, horizon_s=horizon_s, step_s=sim.step_s,
-                       motors=motors)
+                       motors=motors, ac_perc=ac_perc)
     gp = run_gridpack(dsf_x, xml)
     settings = sim.with_(horizon_s=horizon_s, motors=motors, **changes)
     tr = Simulator(case, settings).simulate(Fault(bus, duration_s, sim.fault_start_s))
@@ -133,6 +175,24 @@ def write_voltages(source: Path, target: Path, every: int) -> None:
     target.write_text("\n".join(rows) + "\n")
 
 
+def write_findings(rows: list[dict], step_s: float) -> None:
+    """findings.csv with ``rows``: CONFIGS and CASE_CONFIGS order; a row not run now (--only)
+    is kept from the file as it was."""
+    path = DATA / "findings.csv"
+    old = {}
+    if path.exists():
+        lines = [x for x in path.read_text().splitlines() if not x.startswith("#")]
+        old = {r["config"]: r for r in csv.DictReader(lines)}
+    new = {r["config"]: r for r in rows}
+    order = [n for n in [*CONFIGS, *CASE_CONFIGS] if n in new or n in old]
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as handle:
+        handle.write(f"# GridPACK {GRIDPACK_COMMIT}; tests/peer/gridpack/compare.py; "
+                     f"{step_s} s steps, {HORIZON_S} s\n")
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(new.get(n, old.get(n)) for n in order)
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("dsf_x")
@@ -144,6 +204,19 @@ def main(argv: list[str]) -> int:
     base = make_case(config)
     sim = config.simulation
     rows = []
+    gp_config = read_config([ROOT / "config" / "config.yaml", ROOT / "config" / "gridpack.yaml"])
+    gp_base = make_case(gp_config)
+    for name, (switches, changes, motors, bus, duration_s) in CASE_CONFIGS.items():
+        if args.data or (args.only and name not in args.only):
+            continue
+        gp_sim = gp_config.simulation
+        gp, tr, diff = run_both(gp_base, gp_sim, args.dsf_x, Path(args.work) / name,
+                                switches=switches, changes=changes, motors=motors, bus=bus,
+                                duration_s=duration_s, horizon_s=HORIZON_S,
+                                single_records=True)
+        rows.append({"config": name, "fault_bus": bus, "duration_s": duration_s, **diff,
+                     **at_1_35(gp, tr, gp_sim.fault_start_s + duration_s, gp_sim.step_s)})
+        print(rows[-1], flush=True)
     for name, (switches, changes, gp_switches, bus, duration_s) in CONFIGS.items():
         if args.data or (args.only and name not in args.only):
             continue
@@ -156,21 +229,22 @@ def main(argv: list[str]) -> int:
                **at_1_35(gp, tr, sim.fault_start_s + duration_s, sim.step_s)}
         print(row, flush=True)
         rows.append(row)
-    if rows and not args.only:
-        with (DATA / "findings.csv").open("w", newline="") as handle:
-            handle.write(f"# GridPACK {GRIDPACK_COMMIT}; tests/peer/gridpack/compare.py; "
-                         f"{sim.step_s} s steps, {HORIZON_S} s\n")
-            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+    if rows:
+        write_findings(rows, sim.step_s)
     if args.data:
-        measured = {}
+        old = json.loads((DATA / "runs.json").read_text()) if args.only else {}
+        measured = {k: v for k, v in old.get("measured", {}).items() if k in DATA_RUNS}
         for name, run in DATA_RUNS.items():
+            if args.only and name not in args.only:
+                continue
+            gridpack_case = run.get("case") == "gridpack"
+            run_base, sim = ((gp_base, gp_config.simulation) if gridpack_case
+                             else (base, config.simulation))
             folder = Path(args.work) / f"data_{name}"
-            _, _, diff = run_both(base, sim, args.dsf_x, folder, switches=run["variant"],
+            _, _, diff = run_both(run_base, sim, args.dsf_x, folder, switches=run["variant"],
                                   changes=run["settings"], motors=run["motors"],
                                   bus=run["fault_bus"], duration_s=run["duration_s"],
-                                  horizon_s=run["horizon_s"])
+                                  horizon_s=run["horizon_s"], single_records=gridpack_case)
             target = DATA / name
             target.mkdir(parents=True, exist_ok=True)
             for f in ("case.raw", "case.dyr", "input.xml"):
@@ -180,7 +254,7 @@ def main(argv: list[str]) -> int:
             gp = read_output(target / "voltages.csv")
             settings = sim.with_(horizon_s=run["horizon_s"], motors=run["motors"],
                                  **run["settings"])
-            tr = Simulator(variant(base, **run["variant"]), settings).simulate(
+            tr = Simulator(variant(run_base, **run["variant"]), settings).simulate(
                 Fault(run["fault_bus"], run["duration_s"], sim.fault_start_s))
             diff = difference(gp, tr.t_s, tr.bus, tr.v_pu, start_s=sim.fault_start_s,
                               end_s=sim.fault_start_s + run["duration_s"], step_s=sim.step_s)
