@@ -49,6 +49,9 @@ BOUNDS_PU = {
     # the GridPACK case, its own settings, motors on (finding 5): 0.138 and 0.085 pu
     "gpcase_bus4": None,
     "gpcase_bus7": None,
+    # its GENSAL and EXDC1 without the governors, motors static: measured 0.0062 pu (bus 35);
+    # 0.0085 keeps twice the largest bound below no_gov_bus15's 0.0178
+    "gpcase_static_nogov_bus16": 0.0085,
 }
 
 

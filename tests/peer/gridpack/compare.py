@@ -95,6 +95,9 @@ CASE_CONFIGS = {
     "gpcase_bus7": ({}, {}, True, 7, 0.15),
     # the motors as static loads in both: the machines, exciters and governors alone
     "gpcase_static_bus4": ({}, {}, False, 4, 0.15),
+    # and without the governors, then without the exciters too: where the 0.026 pu is
+    "gpcase_static_nogov_bus4": (NOGOV, {}, False, 4, 0.15),
+    "gpcase_static_noexc_bus4": (dict(NOGOV, exciters=False), {}, False, 4, 0.15),
     # safeshed without the MBASE rule (PSS/E's MBASE) or without GridPACK's saturation
     # form, GridPACK as always
     "gpcase_psse_base_bus4": ({}, dict(machine_base_rule="psse"), True, 4, 0.15),
@@ -128,6 +131,10 @@ DATA_RUNS = {
                         duration_s=0.15, horizon_s=5.0),
     "gpcase_bus7": dict(case="gridpack", variant={}, settings={}, motors=True, fault_bus=7,
                         duration_s=0.15, horizon_s=5.0),
+    # the GridPACK case's GENSAL and EXDC1 (no governors, motors static), where they agree
+    "gpcase_static_nogov_bus16": dict(case="gridpack", variant=dict(governors=False),
+                                      settings={}, motors=False, fault_bus=16,
+                                      duration_s=0.10, horizon_s=5.0),
 }
 HORIZON_S = 5.0
 EVERY = 2  # data files keep every second step (10 ms)
