@@ -10,6 +10,7 @@ for a known disagreement, as large as measured.
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ import pytest
 
 from safeshed.case.build import make_case
 from safeshed.config import read_config
+from safeshed.errors import InputError
 from safeshed.export.gridpack_run import (
     GRIDPACK_COMMIT,
     difference,
@@ -52,6 +54,9 @@ BOUNDS_PU = {
     # its GENSAL and EXDC1 without the governors, motors static: measured 0.0062 pu (bus 35);
     # 0.0085 keeps twice the largest bound below no_gov_bus15's 0.0178
     "gpcase_static_nogov_bus16": 0.0085,
+    # every model, motors static, GridPACK given WSIEG1's T3 past its parser's slip:
+    # measured 0.0058 pu (bus 35)
+    "gpcase_t3fix_static_bus16": 0.0085,
 }
 
 
@@ -111,7 +116,7 @@ def test_committed_inputs_are_what_the_driver_writes(run_setup, name, tmp_path):
     write_inputs(gp_case, tmp_path, fault_bus=run["fault_bus"],
                  fault_start_s=sim.fault_start_s, fault_duration_s=run["duration_s"],
                  horizon_s=run["horizon_s"], step_s=sim.step_s, motors=run["motors"],
-                 ac_perc=ac_perc)
+                 ac_perc=ac_perc, **run.get("gridpack", {}))
     for f in ("case.raw", "case.dyr", "input.xml"):
         assert (tmp_path / f).read_text() == (DATA / name / f).read_text(), f
 
@@ -157,3 +162,27 @@ def test_single_motor_records_are_gridpack_s_load_records(gridpack_case):
     others = ~np.isin(net.load_bus, net.motor_buses)
     assert np.array_equal(out.load_p_mw[~np.isin(out.load_bus, net.motor_buses)],
                           net.load_p_mw[others])
+
+
+def test_the_wsieg1_t3_workaround_changes_only_t2(gridpack_case):
+    """GridPACK's parser stores WSIEG1's T2 as T3; with T1 = 0 the workaround writes T2 = T3
+    (which GridPACK then leaves unused) and nothing else; a record with T1 != 0 is refused."""
+    plain = gridpack_dyr(gridpack_case, motors=False).splitlines()
+    fixed = gridpack_dyr(gridpack_case, motors=False, wsieg1_t3_fix=True).splitlines()
+    assert len(plain) == len(fixed)
+    n_wsieg1 = 0
+    for a, b in zip(plain, fixed, strict=True):
+        ta, tb = a.split(", "), b.split(", ")
+        if ta[1] != "'WSIEG1'":
+            assert a == b
+            continue
+        n_wsieg1 += 1
+        assert float(ta[6]) == 0.0 and float(ta[7]) == 0.0 and float(ta[8]) == 0.1
+        assert tb[7] == ta[8] and tb[:7] + tb[8:] == ta[:7] + ta[8:]
+    assert n_wsieg1 == 10
+    dynamics = dict(gridpack_case.dynamics)
+    dynamics["governors"] = [{**g, "params": {**g["params"], "t1_s": 0.2}}
+                             for g in dynamics["governors"]]
+    with pytest.raises(InputError, match="T1 = 0"):
+        gridpack_dyr(replace(gridpack_case, dynamics=dynamics), motors=False,
+                     wsieg1_t3_fix=True)

@@ -63,14 +63,33 @@ _RUN_ENV = {
 }
 
 
-def gridpack_dyr(case: Case, *, motors: bool, ac_perc: float = 1.0) -> str:
-    """The case's DYR text as GridPACK reads it: one record per line, comma-separated."""
+# WSIEG1 record tokens: IBUS 'WSIEG1' ID JBUS M K T1 T2 T3 ...
+_WSIEG1_T1, _WSIEG1_T2, _WSIEG1_T3 = 6, 7, 8
+
+
+def gridpack_dyr(case: Case, *, motors: bool, ac_perc: float = 1.0,
+                 wsieg1_t3_fix: bool = False) -> str:
+    """The case's DYR text as GridPACK reads it: one record per line, comma-separated.
+
+    ``wsieg1_t3_fix``: GridPACK's DYR parser at :data:`GRIDPACK_COMMIT`
+    (``parser/parser_classes/wsieg1.hpp``, "GOVERNOR_T3": ``addValue(GOVERNOR_T3,
+    data_struct.gv_t2, ...)``) stores a WSIEG1's T2 as its T3, so the GridPACK case's units
+    run with T3 = 0 s and ``wsieg1.cpp`` divides the valve error by it: a valve that moves
+    at its rate limits UO, UC from the first step. With T1 = 0 GridPACK leaves T2 unused
+    (its lead-lag needs T1 and T2 nonzero), so writing T2 = T3 gives GridPACK the record's
+    T3 without changing its model; a record with T1 != 0 is refused.
+    """
     if not 0.0 < ac_perc <= 1.0:
         raise InputError("AC_PERC must be in (0, 1]", field="ac_perc", value=ac_perc)
     text = dyr_text(case, motors_as_static=not motors)
     lines = []
     for record in _records(text):
         tokens = record.split()
+        if wsieg1_t3_fix and len(tokens) > 1 and tokens[1] == "'WSIEG1'":
+            if float(tokens[_WSIEG1_T1]) != 0.0:
+                raise InputError("the WSIEG1 T3 workaround needs T1 = 0 (GridPACK then leaves "
+                                 "T2 unused)", field="dyr", value=record[:40])
+            tokens[_WSIEG1_T2] = tokens[_WSIEG1_T3]
         if len(tokens) > 1 and tokens[1] == "'USRLOD'":
             if len(tokens) != _USRLOD_TOKENS:
                 raise InputError(f"a USRLOD record has {len(tokens)} tokens, expected "
@@ -259,7 +278,7 @@ def input_xml(*, raw_name: str, dyr_name: str, fault: tuple[int, int], start_s: 
 
 def write_inputs(case: Case, folder: str | Path, *, fault_bus: int, fault_start_s: float,
                  fault_duration_s: float, horizon_s: float, step_s: float, motors: bool,
-                 ac_perc: float = 1.0) -> Path:
+                 ac_perc: float = 1.0, wsieg1_t3_fix: bool = False) -> Path:
     """Write ``case.raw``, ``case.dyr`` and ``input.xml`` into ``folder``; return the XML."""
     for name, value in (("fault_start_s", fault_start_s), ("fault_duration_s",
                                                            fault_duration_s),
@@ -273,7 +292,7 @@ def write_inputs(case: Case, folder: str | Path, *, fault_bus: int, fault_start_
     folder.mkdir(parents=True, exist_ok=True)
     net = case.network
     write_raw(case, folder / "case.raw", motors_as_static=not motors)
-    dyr = gridpack_dyr(case, motors=motors, ac_perc=ac_perc)
+    dyr = gridpack_dyr(case, motors=motors, ac_perc=ac_perc, wsieg1_t3_fix=wsieg1_t3_fix)
     # GridPACK counts the steps of each interval between events by truncation,
     # (int)((t_next - t) / h) (DSFullApp::solvePreInitialize): 0.15 / 0.005 gives 29 steps, a
     # fault 5 ms short. A thousandth of a step past each event time gives the intended counts.

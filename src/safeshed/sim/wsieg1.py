@@ -43,7 +43,9 @@ compares GV0 with the rate limits UO, UC alike), where the simulator widens it t
 warning (docs/models.md section 5, PowerWorld's rule). In GridPACK's 39-bus case neither acts
 once GridPACK's machine-base rule has rebased unit 31, the swing (it starts above PMAX = 1.01
 only on the RAW file's MBASE; config/case/gridpack39/README.md), so the simulator offers no
-GV0 + 0.1 choice.
+GV0 + 0.1 choice. GridPACK's DYR parser stores a WSIEG1's T2 as its T3
+(``parser/parser_classes/wsieg1.hpp`` at bea5ce1a), so its 39-bus case runs with T3 = 0; the
+simulator follows the record (docs/simulator.md, GridPACK finding 6).
 """
 
 from __future__ import annotations

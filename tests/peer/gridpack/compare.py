@@ -93,6 +93,10 @@ CONFIGS = {
 CASE_CONFIGS = {
     "gpcase_bus4": ({}, {}, True, 4, 0.15),
     "gpcase_bus7": ({}, {}, True, 7, 0.15),
+    # GridPACK given WSIEG1's T3 past its parser's slip (gridpack_run.gridpack_dyr)
+    "gpcase_t3fix_bus4": (dict(wsieg1_t3_fix=True), {}, True, 4, 0.15),
+    "gpcase_t3fix_bus7": (dict(wsieg1_t3_fix=True), {}, True, 7, 0.15),
+    "gpcase_t3fix_static_bus4": (dict(wsieg1_t3_fix=True), {}, False, 4, 0.15),
     # the motors as static loads in both: the machines, exciters and governors alone
     "gpcase_static_bus4": ({}, {}, False, 4, 0.15),
     # and without the governors, then without the exciters too: where the 0.026 pu is
@@ -131,6 +135,11 @@ DATA_RUNS = {
                         duration_s=0.15, horizon_s=5.0),
     "gpcase_bus7": dict(case="gridpack", variant={}, settings={}, motors=True, fault_bus=7,
                         duration_s=0.15, horizon_s=5.0),
+    # the GridPACK case with WSIEG1's T3 given to GridPACK past its parser, motors static
+    "gpcase_t3fix_static_bus16": dict(case="gridpack", variant={},
+                                      gridpack=dict(wsieg1_t3_fix=True), settings={},
+                                      motors=False, fault_bus=16, duration_s=0.10,
+                                      horizon_s=5.0),
     # the GridPACK case's GENSAL and EXDC1 (no governors, motors static), where they agree
     "gpcase_static_nogov_bus16": dict(case="gridpack", variant=dict(governors=False),
                                       settings={}, motors=False, fault_bus=16,
@@ -154,11 +163,13 @@ def at_1_35(gp, tr, end_s, step_s):
 
 def run_both(base, sim, dsf_x, folder, *, switches, changes, motors, bus, duration_s,
              horizon_s, single_records=False):
+    switches = dict(switches)
+    t3_fix = switches.pop("wsieg1_t3_fix", False)  # GridPACK's input only (DATA_RUNS: "gridpack")
     case = variant(base, **switches)
     gp_case, ac_perc = single_motor_records(case) if single_records else (case, 1.0)
     xml = write_inputs(gp_case, folder, fault_bus=bus, fault_start_s=sim.fault_start_s,
                        fault_duration_s=duration_s, horizon_s=horizon_s, step_s=sim.step_s,
-                       motors=motors, ac_perc=ac_perc)
+                       motors=motors, ac_perc=ac_perc, wsieg1_t3_fix=t3_fix)
     gp = run_gridpack(dsf_x, xml)
     settings = sim.with_(horizon_s=horizon_s, motors=motors, **changes)
     tr = Simulator(case, settings).simulate(Fault(bus, duration_s, sim.fault_start_s))
@@ -248,7 +259,8 @@ def main(argv: list[str]) -> int:
             run_base, sim = ((gp_base, gp_config.simulation) if gridpack_case
                              else (base, config.simulation))
             folder = Path(args.work) / f"data_{name}"
-            _, _, diff = run_both(run_base, sim, args.dsf_x, folder, switches=run["variant"],
+            _, _, diff = run_both(run_base, sim, args.dsf_x, folder,
+                                  switches={**run["variant"], **run.get("gridpack", {})},
                                   changes=run["settings"], motors=run["motors"],
                                   bus=run["fault_bus"], duration_s=run["duration_s"],
                                   horizon_s=run["horizon_s"], single_records=gridpack_case)
