@@ -72,7 +72,7 @@ def gridpack_dyr(case: Case, *, motors: bool, ac_perc: float = 1.0,
     """The case's DYR text as GridPACK reads it: one record per line, comma-separated.
 
     ``wsieg1_t3_fix``: GridPACK's DYR parser at :data:`GRIDPACK_COMMIT`
-    (``parser/parser_classes/wsieg1.hpp``, "GOVERNOR_T3": ``addValue(GOVERNOR_T3,
+    (``parser/parser_classes/wsieg1.hpp`` line 98, "GOVERNOR_T3": ``addValue(GOVERNOR_T3,
     data_struct.gv_t2, ...)``) stores a WSIEG1's T2 as its T3, so the GridPACK case's units
     run with T3 = 0 s and ``wsieg1.cpp`` divides the valve error by it: a valve that moves
     at its rate limits UO, UC from the first step. With T1 = 0 GridPACK leaves T2 unused

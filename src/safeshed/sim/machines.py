@@ -144,10 +144,11 @@ def machine_base_mva(mbase_mva: float, s_mva: float, rule: str) -> float:
 
     ``rule`` "psse": the record's MBASE (PSS/E has no other). "gridpack": GridPACK's
     ``GenrouGenerator::load`` and ``GensalGenerator::load`` (``dynamic_simulation_full_y/
-    model_classes/genrou.cpp`` and ``gensal.cpp`` at commit bea5ce1a, "Increase Machine base
-    to 1.2*Sgen if Sgen > MBase") give a unit whose power-flow |S| = ``s_mva`` exceeds its
-    MBASE the base 1.2 |S|, so its reactances and H in MVA terms grow with it (GridPACK's
-    ``classical.cpp`` has no such rule: GENCLS is not passed here).
+    model_classes/genrou.cpp`` lines 114-118 and ``gensal.cpp`` lines 86-89 at commit
+    bea5ce1a, "Increase Machine base to 1.2*Sgen if Sgen > MBase") give a unit whose
+    power-flow |S| = ``s_mva`` exceeds its MBASE the base 1.2 |S|, so its reactances and H in
+    MVA terms grow with it (GridPACK's ``classical.cpp`` has no such rule: GENCLS is not
+    passed here).
     """
     if rule not in MACHINE_BASE_RULES:
         raise ValueError(f"'machine_base_rule' must be one of {MACHINE_BASE_RULES}, not "
