@@ -11,7 +11,9 @@ results_dir: results/gridpack
 logs_dir: results/gridpack/logs
 figures_dir: results/gridpack/figures
 paper_pdf: results/gridpack/paper/replication.pdf
-paper_data_dir: results/gridpack/paper/data
+# Its paper's data, and its published trainings (paper/data/gridpack/trainings/), are
+# committed beside the default case's.
+paper_data_dir: paper/data/gridpack
 
 case:
   name: gridpack39_fidvr
@@ -55,3 +57,8 @@ simulation:
 sensitivity:
   variants: [default, swing_torque, fault_x_1e-5, fault_x_0.001, fault_x_0.01, fault_x_0.02,
              fault_x_0.05, fault_x_0.1, static_zp, static_zip, control_step_0.05]
+
+# The bus-4 and bus-7 envelopes are reachable on this case (the feasibility search finds a
+# schedule for every training and evaluation fault, results/gridpack/feasibility/), so the
+# paper's pair is trained on it with the default seeds (0 to 9): claims C1 to C4 per case.
+trained_methods: [ars, sars]

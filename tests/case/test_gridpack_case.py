@@ -60,9 +60,12 @@ def test_the_overlay_selects_the_case_and_gridpack_s_choices(config, project_con
     # outputs of their own
     mine, default = config.as_dict(), project_config.as_dict()
     assert config.case.name != project_config.case.name
-    for key in ("results_dir", "logs_dir", "figures_dir", "paper_pdf", "paper_data_dir"):
+    for key in ("results_dir", "logs_dir", "figures_dir", "paper_pdf"):
         assert mine[key].startswith("results/gridpack"), key
         assert not default[key].startswith("results/gridpack"), key
+    # its paper's data and published trainings are committed, in a folder of their own
+    assert mine["paper_data_dir"] == "paper/data/gridpack" != default["paper_data_dir"]
+    assert mine["trained_methods"] == ["ars", "sars"] and len(mine["seeds"]) == 10
 
 
 def test_each_sensitivity_variant_of_the_case_changes_it(config):
