@@ -119,12 +119,7 @@ def write_manifest(path: Path, config: dict, figures: list[Path], scripts: dict[
                    ) -> dict:
     """``trainings``: the params.json of each training run (e.g. ``ars/seed0``), whose jobs
     may have run at other commits than the figures'."""
-    versions = {}
-    for name in PACKAGES:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
+    versions = package_versions(PACKAGES)
     git = git_state()
     document = {
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
@@ -146,3 +141,14 @@ def write_manifest(path: Path, config: dict, figures: list[Path], scripts: dict[
     }
     write_text(path, json.dumps(document, indent=2) + "\n")
     return document
+
+
+def package_versions(names) -> dict[str, str | None]:
+    """The installed version of each distribution in ``names`` (None where not installed)."""
+    versions = {}
+    for name in names:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions

@@ -32,7 +32,6 @@ import hashlib
 import json
 import platform
 import tempfile
-from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -116,13 +115,9 @@ def platform_class(info: dict | None = None) -> str:
 
 
 def package_versions() -> dict[str, str | None]:
-    versions = {}
-    for name in PACKAGES:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
-    return versions
+    from safeshed.manifest import package_versions as installed
+
+    return installed(PACKAGES)
 
 
 def case_sha256(config: Config, case_file: Path | None = None) -> str:
