@@ -159,9 +159,11 @@ def test_the_modules_and_the_platform_are_in_the_document(base, monkeypatch):
 
 @pytest.mark.parametrize("info, expected", [
     ({"machine": "x86_64", "avx2_fma": True, "libc": "glibc 2.36", "cpu": "A"},
-     "x86_64-avx2-fma-glibc"),
-    ({"machine": "x86_64", "avx2_fma": True, "libc": "glibc 2.39", "cpu": "B"},
-     "x86_64-avx2-fma-glibc"),  # any processor of the class: the same bits
+     "x86_64-avx2-fma-glibc2.36"),
+    ({"machine": "x86_64", "avx2_fma": True, "libc": "glibc 2.36", "cpu": "B"},
+     "x86_64-avx2-fma-glibc2.36"),  # any processor of the class: the same bits
+    ({"machine": "x86_64", "avx2_fma": True, "libc": "glibc 2.39", "cpu": "A"},
+     "x86_64-avx2-fma-glibc2.39"),  # another C library: its exp, pow, sin, cos
     ({"machine": "x86_64", "avx2_fma": False, "libc": "glibc 2.36", "cpu": "C"}, "-C"),
     ({"machine": "aarch64", "avx2_fma": False, "libc": "glibc 2.36", "cpu": "D"}, "aarch64"),
 ])
@@ -169,7 +171,7 @@ def test_the_platform_class(info, expected):
     found = trainkey.platform_class(info)
     assert found == expected if expected.startswith("x86_64-") else expected in found
     if not expected.startswith("x86_64-"):
-        assert found != "x86_64-avx2-fma-glibc"
+        assert not found.startswith("x86_64-avx2-fma-glibc")
 
 
 def test_differences_name_the_fields():

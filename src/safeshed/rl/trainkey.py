@@ -102,14 +102,16 @@ def module_hashes(package_dir: Path = PACKAGE_DIR) -> dict[str, str]:
 
 
 def platform_class(info: dict | None = None) -> str:
-    """The platform class of docs/reproducibility.md: 'x86_64-avx2-fma-glibc', on which every
-    processor gives the same bits; elsewhere the machine, system, C library and processor,
-    on which only that processor is known to (``info``: safeshed.manifest.numerical_platform)."""
+    """The platform class of docs/reproducibility.md: 'x86_64-avx2-fma-glibc<version>', on
+    which every processor gives the same bits (the version, because the compiled code calls
+    the C library's exp, pow, sin and cos, whose last bits a new release may change);
+    elsewhere the machine, system, C library and processor, on which only that processor is
+    known to (``info``: safeshed.manifest.numerical_platform)."""
     from safeshed.manifest import numerical_platform
 
     info = numerical_platform() if info is None else info
     if info["machine"] == "x86_64" and info["avx2_fma"] and info["libc"].startswith("glibc"):
-        return "x86_64-avx2-fma-glibc"
+        return "x86_64-avx2-fma-" + info["libc"].replace(" ", "")
     libc = info["libc"] or "no libc"
     return f"{platform.system()}-{info['machine']}-{libc}-{info['cpu']}"
 
