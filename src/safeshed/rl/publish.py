@@ -133,8 +133,11 @@ def reuse_published(folder: Path, document: dict, outputs: dict[str, Path]) -> b
         logger.info("no published training at %s (key %s): training", folder, key[:SHORT])
         return False
     if record["key"] != key:
-        params = json.loads((Path(folder) / "params.json").read_text(encoding="utf-8"))
-        fields = differences(document, params.get("key_document") or {})
+        try:
+            params = json.loads((Path(folder) / "params.json").read_text(encoding="utf-8"))
+            fields = differences(document, params.get("key_document") or {})
+        except (OSError, ValueError, AttributeError):  # a damaged folder: never reused either
+            fields = []
         logger.warning("published training %s has key %s, this run %s (they differ in %s): "
                        "not reused, training", folder, record["key"][:SHORT], key[:SHORT],
                        ", ".join(fields) or "their documents' format")
@@ -279,7 +282,12 @@ def _replace_folder(target: Path, files: dict[str, Path], record: dict) -> None:
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
             os.replace(target, old / target.name)
-        os.replace(staging, target)
+        try:
+            os.replace(staging, target)
+        except OSError:
+            if old is not None:  # the previous publication goes back, whole
+                os.replace(old / target.name, target)
+            raise
     finally:
         shutil.rmtree(staging, ignore_errors=True)
         if old is not None:
