@@ -288,18 +288,12 @@ def read_config(paths: Sequence[str | Path] | None = None, arguments: Sequence[L
                 configured_faults: bool = True) -> Config:
     """The checked configuration of ``paths`` (default: the project's config/config.yaml)
     with the ``arguments`` layers (command-line settings, named by their flags) on top.
-    A relative ``case.tables_dir`` is taken from the project folder. ``configured_faults``:
-    see ``check``."""
+    A relative ``case.tables_dir`` is taken from the project folder (``_typed``).
+    ``configured_faults``: see ``check``."""
     if not paths:
         paths = [default_config()]
     layers = [*read_layers(paths), *arguments]
     data, origins = merge_layers(layers)
-    case = data.get("case")
-    if isinstance(case, dict) and isinstance(case.get("tables_dir"), str):
-        tables = Path(case["tables_dir"])
-        project = find_project()
-        if not tables.is_absolute() and project is not None and project != Path.cwd().resolve():
-            case["tables_dir"] = str(project / tables)
     return check(data, origins, " + ".join(name for name, _ in layers), configured_faults)
 
 
@@ -543,6 +537,11 @@ def _typed(data: dict, source: str) -> Config:
     fields: dict[str, Any] = {}
     if "case" in data:
         spec = parse_case_spec(data["case"])
+        # the mapping keeps the path as configured (the training key and the case artifact
+        # hold it, the same from any working directory); the settings hold where it is
+        project = find_project()
+        if not spec.tables_dir.is_absolute() and project is not None:
+            spec = dataclasses.replace(spec, tables_dir=project / spec.tables_dir)
         if not spec.tables_dir.is_dir():
             raise InputError(f"is not a folder (a relative path is taken from the project "
                              f"folder, else from the working directory {Path.cwd()})",

@@ -132,6 +132,20 @@ def test_the_command_lines_case_hash_is_the_workflows(tmp_path):
     assert trainkey.case_sha256(config) == trainkey.case_sha256(config, artifact)
 
 
+def test_the_key_is_the_same_from_any_working_directory(monkeypatch):
+    """A relative case.tables_dir stays as configured in the key and the case artifact, so a
+    run from a subfolder of the project reuses what a run from its root published."""
+    tasks = [Task(4, 0.0), Task(4, 0.15)]
+    monkeypatch.chdir(ROOT)
+    config = read_config([CONFIG])
+    key, case_hash = _key(config, tasks), trainkey.case_sha256(config)
+    monkeypatch.chdir(ROOT / "docs")
+    there = read_config([CONFIG])
+    assert there.as_dict()["case"]["tables_dir"] == config.as_dict()["case"]["tables_dir"]
+    assert there.case.tables_dir == config.case.tables_dir == ROOT / "config/case/ieee39"
+    assert (_key(there, tasks), trainkey.case_sha256(there)) == (key, case_hash)
+
+
 def test_a_keyed_modules_source_changes_the_key_an_exempt_ones_does_not(tmp_path):
     copy = tmp_path / "safeshed"
     shutil.copytree(PACKAGE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
