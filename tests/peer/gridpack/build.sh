@@ -45,6 +45,10 @@ done
 # 4. dsf_main.cpp writes bus voltage trajectories (patch kept beside this script).
 main_cpp="$out/src/applications/dynamic_simulation_full_y/dsf_main.cpp"
 grep -q "safeshed patch" "$main_cpp" || patch -d "$out" -p1 < "$here/dsf_main_voltages.patch"
+# 4b. acmotor.cpp writes every A/C motor record's states after each step to the file named
+#     by $ACMOTOR_TRACE (tests/peer/gridpack/trace_motor.py); without it nothing changes.
+motor_cpp="$out/src/applications/modules/dynamic_simulation_full_y/model_classes/acmotor.cpp"
+grep -q "safeshed trace patch" "$motor_cpp" || patch -d "$out" -p1 < "$here/acmotor_trace.patch"
 
 # 5. Configure and build only the application.
 mkdir -p "$out/src/build"
