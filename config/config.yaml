@@ -65,6 +65,10 @@ simulation:
   # The A/C motors' contactor on recovery: 'wecc' (reclose ramp only, WECC) or 'gridpack'
   # (GridPACK's acmotor.cpp: the dropout ramp applies while the voltage rises too).
   contactor_rule: wecc
+  # The A/C motors' thermal protection: 'wecc' (the current at the present voltage, WECC) or
+  # 'gridpack' (GridPACK's acmotor.cpp: the last step's power over the present voltage, so a
+  # fault trips part A thermally when it stalls; part B does not heat while it runs).
+  motor_thermal: wecc
   # The base of a GENROU or GENSAL loaded above its MBASE in the power flow: 'psse' (its
   # MBASE) or 'gridpack' (1.2 |S|, per-unit data unchanged: GridPACK's genrou.cpp, gensal.cpp).
   machine_base_rule: psse

@@ -34,6 +34,11 @@ simulation:
   motor_logic: per_step
   # GridPACK's contactor: the dropout ramp applies while the voltage rises too.
   contactor_rule: gridpack
+  # GridPACK's thermal protection: a running part A heats with the last step's |S| over the
+  # present |V| (a fault's collapse heats it past Th2t, so A trips when it stalls), a running
+  # part B with nothing (its current goes into A's variable), and the trip fractions are set
+  # only while a part is stalled (acmotor.cpp, predictor/corrector and post-process).
+  motor_thermal: gridpack
   # A GENSAL loaded above its MBASE in the power flow runs on 1.2 |S| (genrou.cpp and
   # gensal.cpp, load): units 30 and 31 here (tests/case/test_gridpack_case.py).
   machine_base_rule: gridpack

@@ -50,12 +50,13 @@ def test_the_overlay_selects_the_case_and_gridpack_s_choices(config, project_con
     assert config.case.load_centre == ()
     assert config.case.motor_share == 0.43
     sim: SimulationSettings = config.simulation
-    assert (sim.q0_rule, sim.motor_logic, sim.contactor_rule, sim.machine_base_rule,
-            sim.machine_saturation, sim.swing_equation, sim.b_restall, sim.fault_x_pu) == (
-                "b", "per_step", "gridpack", "gridpack", "gridpack", "power", False, 1e-9)
+    assert (sim.q0_rule, sim.motor_logic, sim.contactor_rule, sim.motor_thermal,
+            sim.machine_base_rule, sim.machine_saturation, sim.swing_equation, sim.b_restall,
+            sim.fault_x_pu) == ("b", "per_step", "gridpack", "gridpack", "gridpack", "gridpack",
+                                "power", False, 1e-9)
     # everything else is the default configuration's
     assert sim.with_(q0_rule="a", motor_logic="convergent", contactor_rule="wecc",
-                     machine_base_rule="psse", machine_saturation="psse",
+                     motor_thermal="wecc", machine_base_rule="psse", machine_saturation="psse",
                      fault_x_pu=1e-6) == project_config.simulation
     # outputs of their own
     mine, default = config.as_dict(), project_config.as_dict()

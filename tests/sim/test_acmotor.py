@@ -47,12 +47,12 @@ def k(request):
 
 
 def make(overrides=None, base=CASE, p_mw=200.0, q_mvar=73.6, v0_pu=1.0, q0_rule="a",
-         b_restall=False, convergent=False, contactor_rule="wecc"):
+         b_restall=False, convergent=False, contactor_rule="wecc", thermal_rule="wecc"):
     params = dict(base)
     params.update(overrides or {})
     par = m.pack_acmotor_params(params)
     return m.init_acmotor(par, p_mw, q_mvar, v0_pu, BASE_MVA, q0_rule, b_restall, convergent,
-                          contactor_rule)
+                          contactor_rule, thermal_rule)
 
 
 def step(k, cst, state, v_pu, dt_s=H_S, f_bus_pu=1.0):
@@ -351,6 +351,70 @@ def test_thermal_full_trip_removes_part(k):
     assert state[m.S_FTH_A] == 0.0
     y_comp = complex(cst[m.C_YCOMP_RE], cst[m.C_YCOMP_IM])
     assert k.current(1.0 + 0j, cst, state, 0.0) == pytest.approx(y_comp, abs=1e-14)
+
+
+# ---- GridPACK's thermal protection (simulation.motor_thermal) ----------------------------
+@pytest.mark.parametrize("rule", m.THERMAL_RULES)
+def test_thermal_rules_steady_state(k, rule):
+    """At the initial voltage part A's temperature holds under either rule; GridPACK's
+    running part B does not heat (its current goes into A's variable) and cools."""
+    cst, state = make(thermal_rule=rule)
+    theta0 = state[m.S_THA]
+    s0 = abs(complex(k.motor_power(1.0 + 0j, cst, state, 0.0))) / cst[m.C_CMS]
+    assert state[m.S_SA_POST] == pytest.approx(s0, rel=1e-12)
+    assert theta0 == pytest.approx(s0 ** 2 * cst[m.C_RSTALL], rel=1e-12)
+    hold(k, cst, state, 1.0, 200)
+    assert state[m.S_SA_POST] == pytest.approx(s0, rel=1e-12)
+    assert state[m.S_THA] == pytest.approx(theta0, rel=1e-12)
+    if rule == "wecc":
+        assert state[m.S_THB] == pytest.approx(theta0, rel=1e-12)
+    else:
+        assert state[m.S_THB] == pytest.approx(theta0 * math.exp(-1.0 / 15.0), rel=1e-4)
+
+
+def test_gridpack_thermal_trips_part_a_on_a_bolted_fault_when_it_stalls(k):
+    """A collapse to 1e-7 pu: under GridPACK's rule the running A heats with the pre-fault
+    |S| over 1e-7 pu, far past Th2t, and trips completely on the step it stalls; B (running,
+    no heating) keeps its fraction. Under WECC's rule nothing trips."""
+    out = {}
+    for rule in m.THERMAL_RULES:
+        cst, state = make(thermal_rule=rule)
+        hold(k, cst, state, 1.0, 5)
+        fth_a = []
+        for _ in range(10):
+            step(k, cst, state, 1e-7)
+            fth_a.append((state[m.S_RUN_A], state[m.S_FTH_A]))
+        out[rule] = (fth_a, state.copy())
+    fth_a, st = out["gridpack"]
+    assert st[m.S_THA] > 1e6
+    # running: untouched (GridPACK sets the fraction only while stalled); stalled: 0
+    assert all(f == (1.0 if run else 0.0) for run, f in fth_a)
+    assert fth_a[-1] == (0.0, 0.0) and st[m.S_FTH_B] == 1.0
+    fth_a, st = out["wecc"]
+    assert st[m.S_THA] < 1.0 and all(f == 1.0 for _, f in fth_a)
+
+
+def test_gridpack_thermal_fraction_rises_again_as_it_cools(k):
+    """GridPACK's fraction has no min(): a stalled part cooling from above Th1t comes back."""
+    cst, state = make({"frst": 0.0}, thermal_rule="gridpack")
+    stall(k, cst, state)
+    state[m.S_THA] = 2.0                     # between Th1t = 1.0 and Th2t = 2.9
+    step(k, cst, state, 0.3)
+    first = state[m.S_FTH_A]
+    assert 0.0 < first < 1.0
+    hold(k, cst, state, 0.3, 200)            # cools towards |Y_st|^2 R_st 0.09 < Th1t
+    assert state[m.S_FTH_A] > first
+
+
+def test_set_thermal_rule_on_rows_and_a_bad_rule():
+    cst, _ = make()
+    rows = np.stack([cst, cst])
+    m.set_thermal_rule(rows, "gridpack")
+    assert (rows[:, m.C_THERMAL_GRIDPACK] == 1.0).all()
+    m.set_thermal_rule(rows, "wecc")
+    assert (rows[:, m.C_THERMAL_GRIDPACK] == 0.0).all()
+    with pytest.raises(ValueError, match="'motor_thermal'.*'psse'"):
+        m.set_thermal_rule(rows, "psse")
 
 
 # ---- contactor ---------------------------------------------------------------------------

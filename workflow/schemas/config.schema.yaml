@@ -175,8 +175,8 @@ properties:
     type: object
     additionalProperties: false
     required: [step_s, horizon_s, motors, q0_rule, swing_equation, b_restall, motor_logic,
-               contactor_rule, machine_base_rule, machine_saturation, static_load, fault,
-               network, loss_of_synchronism]
+               contactor_rule, motor_thermal, machine_base_rule, machine_saturation,
+               static_load, fault, network, loss_of_synchronism]
     properties:
       step_s:
         description: >-
@@ -225,6 +225,16 @@ properties:
           `gridpack`: GridPACK's acmotor.cpp, where the dropout ramp applies while the voltage
           rises too (motors reconnect below Vc1off, before the reclose ramp) and the tripped
           fraction is not forgotten above Vc1on (docs/models.md 6.7)
+        enum: [wecc, gridpack]
+      motor_thermal:
+        description: >-
+          the A/C motors' thermal protection. `wecc`: each part heats with its current at the
+          present voltage, and the tripped fractions only fall (the WECC description);
+          `gridpack`: GridPACK's acmotor.cpp, where a running part A heats with the power of
+          the last step divided by the present voltage (a fault's voltage collapse heats it
+          far past Th2t, so part A trips thermally as soon as it stalls), a running part B
+          does not heat, and the fractions are set only while a part is stalled (docs/models.md
+          6.6)
         enum: [wecc, gridpack]
       machine_base_rule:
         description: >-

@@ -19,6 +19,7 @@ class SimulationSettings:
     b_restall: bool
     motor_logic: str
     contactor_rule: str
+    motor_thermal: str
     machine_base_rule: str
     machine_saturation: str
     static_p_current: float
@@ -69,6 +70,7 @@ def parse_settings(sim: dict) -> SimulationSettings:
         b_restall=sim["b_restall"],
         motor_logic=sim["motor_logic"],
         contactor_rule=sim["contactor_rule"],
+        motor_thermal=sim["motor_thermal"],
         machine_base_rule=sim["machine_base_rule"],
         machine_saturation=sim["machine_saturation"],
         static_p_current=float(load["p_current"]),

@@ -145,7 +145,8 @@ C_TTR2 = 45
 C_B_RESTALL = 46    # 1.0: part B has its own stall timer after it restarts
 C_CONVERGENT = 47   # 1.0: the convergent motor logic (integrator.step); 0.0: once per step
 C_CONTACTOR_GRIDPACK = 48  # 1.0: GridPACK's contactor rule; 0.0: WECC's (set_contactor_rule)
-N_CST = 49
+C_THERMAL_GRIDPACK = 49  # 1.0: GridPACK's thermal protection; 0.0: WECC's (set_thermal_rule)
+N_CST = 50
 
 # ---- columns of the state array ----------------------------------------------------------
 S_VM = 0            # measured voltage (lag Tv), drives contactor and UV relay
@@ -166,7 +167,8 @@ S_KCON = 13
 S_KUV = 14
 S_FON = 15
 S_VMIN = 16         # contactor memory: V_min (WECC) or the last V_m below Vc1off (GridPACK)
-N_STATE = 17
+S_SA_POST = 17      # |P + jQ| of part A's running curve at the last post-step (GridPACK thermal)
+N_STATE = 18
 
 REGION_I = 0
 REGION_II = 1
@@ -178,6 +180,10 @@ _T_EPS_S = 1e-9
 
 # The contactor rules (simulation.contactor_rule; docs/models.md 6.7).
 CONTACTOR_RULES = ("wecc", "gridpack")
+# The thermal-protection rules (simulation.motor_thermal; docs/models.md 6.6).
+THERMAL_RULES = ("wecc", "gridpack")
+# GridPACK's running current |S| / V at V = 0 (a bolted fault): the smallest V it divides by.
+_THERMAL_V_FLOOR_PU = 1e-9
 
 # Search interval and resolution of V_stallbrk (docs/models.md 6.3 item 6).
 _VSTALLBRK_LOW_PU = 0.4
@@ -395,6 +401,25 @@ def acmotor_motor_power(v, cst, state, freq_dev_pu):
 
 # ---- continuous states -------------------------------------------------------------------
 @njit(cache=True, _nrt=False, forceinline=True)
+def _heat_gridpack(v_mag_pu, cst, state):
+    """The heating inputs I^2 Rstall of parts A and B as GridPACK's acmotor.cpp computes them
+    (predictor and corrector, GridOPTICS/GridPACK bea5ce1a; docs/models.md 6.6).
+
+    A stalled part: |Y_st| V, as WECC. A running part A: |S| / V with S its power at the last
+    post-step (``state[S_SA_POST]``) and V the present |V|, so that a voltage collapse within
+    a step (a fault) divides the pre-fault |S| by a voltage near 0 and the temperature jumps far
+    above Th2t. A running part B: 0 (GridPACK assigns its current to A's variable).
+    """
+    y2 = cst[C_GST] ** 2 + cst[C_BST] ** 2
+    if state[S_RUN_A] == 0.0:
+        heat_a = y2 * v_mag_pu ** 2 * cst[C_RSTALL]
+    else:
+        heat_a = (state[S_SA_POST] / max(v_mag_pu, _THERMAL_V_FLOOR_PU)) ** 2 * cst[C_RSTALL]
+    heat_b = 0.0 if state[S_RUN_B] != 0.0 else y2 * v_mag_pu ** 2 * cst[C_RSTALL]
+    return heat_a, heat_b
+
+
+@njit(cache=True, _nrt=False, forceinline=True)
 def _part_current_sq(v_mag_pu, cst, region, running, fp, fq):
     """Squared current of one part (motor base), the heating input of its thermal lag."""
     g, b, _, _ = _part_admittance(v_mag_pu, cst, region, running, fp, fq)
@@ -414,11 +439,15 @@ def acmotor_derivatives(v_mag_pu, cst, state, f_bus_pu, out):
     fp = 1.0 + cst[C_KPF] * (state[S_FM] - 1.0)
     fq = 1.0 + cst[C_KQF] * (state[S_FM] - 1.0)
     region = int(state[S_REGION])
-    heat_a = _part_current_sq(v_mag_pu, cst, region, state[S_RUN_A], fp, fq) * cst[C_RSTALL]
-    if state[S_RUN_B] == state[S_RUN_A]:  # the same curve, as in _motor_admittance
-        heat_b = heat_a
+    if cst[C_THERMAL_GRIDPACK] != 0.0:
+        heat_a, heat_b = _heat_gridpack(v_mag_pu, cst, state)
     else:
-        heat_b = _part_current_sq(v_mag_pu, cst, region, state[S_RUN_B], fp, fq) * cst[C_RSTALL]
+        heat_a = _part_current_sq(v_mag_pu, cst, region, state[S_RUN_A], fp, fq) * cst[C_RSTALL]
+        if state[S_RUN_B] == state[S_RUN_A]:  # the same curve, as in _motor_admittance
+            heat_b = heat_a
+        else:
+            heat_b = (_part_current_sq(v_mag_pu, cst, region, state[S_RUN_B], fp, fq)
+                      * cst[C_RSTALL])
     _, out[S_THA] = lag(state[S_THA], heat_a, cst[C_TTH])
     _, out[S_THB] = lag(state[S_THB], heat_b, cst[C_TTH])
 
@@ -471,11 +500,36 @@ def _thermal_trip(cst, state):
     # min() form: thermally tripped motors do not reconnect when they cool down.
     if cst[C_THERMAL_ON] == 0.0:
         return
+    if cst[C_THERMAL_GRIDPACK] != 0.0:
+        _thermal_trip_gridpack(cst, state)
+        return
     span = cst[C_TH2T] - cst[C_TH1T]
     left_a = clip((cst[C_TH2T] - state[S_THA]) / span, 0.0, 1.0)
     left_b = clip((cst[C_TH2T] - state[S_THB]) / span, 0.0, 1.0)
     state[S_FTH_A] = min(state[S_FTH_A], left_a)
     state[S_FTH_B] = min(state[S_FTH_B], left_b)
+
+
+@njit(cache=True, _nrt=False)
+def _thermal_trip_gridpack(cst, state):
+    """GridPACK's trip fractions: set only while the part is stalled and above Th1t, to
+    max(0, (Th2t - theta) / (Th2t - Th1t)), without the min() (a part may come back as it
+    cools)."""
+    span = cst[C_TH2T] - cst[C_TH1T]
+    if state[S_RUN_A] == 0.0 and state[S_THA] > cst[C_TH1T]:
+        state[S_FTH_A] = max(0.0, (cst[C_TH2T] - state[S_THA]) / span)
+    if state[S_RUN_B] == 0.0 and state[S_THB] > cst[C_TH1T]:
+        state[S_FTH_B] = max(0.0, (cst[C_TH2T] - state[S_THB]) / span)
+
+
+@njit(cache=True, _nrt=False)
+def _running_power_a(v_mag_pu, cst, state, f_bus_pu):
+    """|P + jQ| (motor base) of part A's running curve at ``v_mag_pu`` in the region that
+    voltage lies in, the frequency factors at the bus frequency (GridPACK's PA, QA)."""
+    fp = 1.0 + cst[C_KPF] * (f_bus_pu - 1.0)
+    fq = 1.0 + cst[C_KQF] * (f_bus_pu - 1.0)
+    g, b, _, _ = _part_admittance(v_mag_pu, cst, _classify(v_mag_pu, cst), 1.0, fp, fq)
+    return math.sqrt(g * g + b * b) * v_mag_pu ** 2
 
 
 @njit(cache=True, _nrt=False)
@@ -587,6 +641,8 @@ def acmotor_post_step(v_mag_pu, dt_s, cst, state, f_bus_pu):
     _thermal_trip(cst, state)
     _contactor(state[S_VM], cst, state)
     _uv_relay(state[S_VM], dt_s, cst, state)
+    if cst[C_THERMAL_GRIDPACK] != 0.0:
+        state[S_SA_POST] = _running_power_a(v_mag_pu, cst, state, f_bus_pu)
     after = (state[S_REGION], state[S_RUN_A], state[S_RUN_B], state[S_FTH_A],
              state[S_FTH_B], contactor_seen(cst, state), state[S_KUV])
     return before != after
@@ -675,10 +731,21 @@ def set_contactor_rule(cst: np.ndarray, rule: str) -> None:
     cst[..., C_CONTACTOR_GRIDPACK] = 1.0 if rule == "gridpack" else 0.0
 
 
+def set_thermal_rule(cst: np.ndarray, rule: str) -> None:
+    """Select the thermal protection of motor records (``cst`` one record's constants or rows
+    of them): "wecc" (docs/models.md 6.6, the default) or "gridpack" (GridPACK's acmotor.cpp:
+    ``_heat_gridpack``, ``_thermal_trip_gridpack``). Raises ValueError (``InputError``) for
+    another rule."""
+    if rule not in THERMAL_RULES:
+        raise InputError(f"ACMTBLU1: must be one of {', '.join(THERMAL_RULES)}",
+                         field="motor_thermal", value=rule)
+    cst[..., C_THERMAL_GRIDPACK] = 1.0 if rule == "gridpack" else 0.0
+
+
 def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base_mva: float,
                  q0_rule: str = "a", b_restall: bool = False,
-                 convergent: bool = False, contactor_rule: str = "wecc"
-                 ) -> tuple[np.ndarray, np.ndarray]:
+                 convergent: bool = False, contactor_rule: str = "wecc",
+                 thermal_rule: str = "wecc") -> tuple[np.ndarray, np.ndarray]:
     """Constants (columns ``C_*``) and initial state (columns ``S_*``) of one motor record.
 
     The motor takes the full P of the load record (``p_mw``); ``q_mvar`` is matched through
@@ -687,7 +754,8 @@ def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base
     V0). ``b_restall`` gives a restarted part B its own stall timer (off by default, as in
     GridPACK and InterPSS). ``convergent`` selects the convergent motor logic
     (``C_CONVERGENT``; off: once per step, as in PSS/E). ``contactor_rule``: "wecc"
-    (default) or "gridpack" (``set_contactor_rule``). Warns when V0 < V'brk, where P0
+    (default) or "gridpack" (``set_contactor_rule``); ``thermal_rule`` likewise
+    (``set_thermal_rule``). Warns when V0 < V'brk, where P0
     and Q0 come from the region-II curve. Raises ValueError for a bad argument.
     """
     par = np.asarray(par, dtype=np.float64)
@@ -753,6 +821,7 @@ def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base
     cst[C_B_RESTALL] = 1.0 if b_restall else 0.0
     cst[C_CONVERGENT] = 1.0 if convergent else 0.0
     set_contactor_rule(cst, contactor_rule)
+    set_thermal_rule(cst, thermal_rule)
 
     # C_P0 and C_Q0 are still 0, so _bracket gives the bare K (V - V'brk)^N terms, from the
     # region the voltage lies in.
@@ -773,6 +842,7 @@ def init_acmotor(par: np.ndarray, p_mw: float, q_mvar: float, v0_pu: float, base
     theta0 = _part_current_sq(v0_pu, cst, int(state[S_REGION]), 1.0, 1.0, 1.0) * par[P_RSTALL]
     state[S_THA] = theta0
     state[S_THB] = theta0
+    state[S_SA_POST] = _running_power_a(v0_pu, cst, state, 1.0)
 
     # Y_comp from the model's own S at V0 (Y_comp is still 0 here), so the record is matched
     # exactly even when V0 lies outside region I.

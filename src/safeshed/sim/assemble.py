@@ -145,7 +145,7 @@ def assemble(case: Case, settings: SimulationSettings, fault_bus: int | None = N
                                      float(net.load_q_mvar[r]), float(abs(v0[net.load_bus[r]])),
                                      base, settings.q0_rule, settings.b_restall,
                                      settings.motor_logic == "convergent",
-                                     settings.contactor_rule)
+                                     settings.contactor_rule, settings.motor_thermal)
         mo_cst.append(cst)
         mo_state.append(state)
         mo_bus.append(int(net.load_bus[r]))

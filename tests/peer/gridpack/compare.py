@@ -46,7 +46,7 @@ DATA = ROOT / "tests" / "data" / "gridpack"
 NOGOV = dict(governors=False)
 # GridPACK's simulation choices, as config/gridpack.yaml selects them
 GRIDPACK_CHOICES = dict(q0_rule="b", motor_logic="per_step", contactor_rule="gridpack",
-                        machine_base_rule="gridpack")
+                        motor_thermal="gridpack", machine_base_rule="gridpack")
 STATIC = dict(motors=False)
 MOTORS = dict(motors=True)
 CONFIGS = {
