@@ -48,7 +48,7 @@ BOUNDS_PU = {
     "no_gov_bus15": None,  # without GridPACK's MBASE rule in safeshed: 0.0178 pu
     # exc_mbase_bus15 with machine_base_rule and machine_saturation: gridpack in safeshed
     "exc_mbase_gpsat_bus15": 0.008,  # measured 0.0052 pu
-    # the GridPACK case, its own settings, motors on (finding 5): 0.138 and 0.085 pu
+    # the GridPACK case, its own settings, motors on (findings 5, 6): 0.027 and 0.060 pu
     "gpcase_bus4": None,
     "gpcase_bus7": None,
     # its GENSAL and EXDC1 without the governors, motors static: measured 0.0062 pu (bus 35);

@@ -130,7 +130,7 @@ DATA_RUNS = {
                                                      machine_saturation="gridpack"),
         motors=False, fault_bus=15, duration_s=0.10, horizon_s=5.0),
     # the GridPACK case with its own settings, every model on, the motors at AC_PERC 0.43
-    # of single load records (kept as evidence of the motors' disagreement)
+    # of single load records (a known difference: WSIEG1 T3 slip, the reclose transient)
     "gpcase_bus4": dict(case="gridpack", variant={}, settings={}, motors=True, fault_bus=4,
                         duration_s=0.15, horizon_s=5.0),
     "gpcase_bus7": dict(case="gridpack", variant={}, settings={}, motors=True, fault_bus=7,
