@@ -228,8 +228,10 @@ feasibility:
 
 # Sensitivity of the evaluation faults' results to the modelling choices, one at a time
 # (safeshed.settings.sensitivity.VARIANTS): no control, critical clearing time, max_shed and
-# the feasibility search under each.
+# the feasibility search under each; with pairs, also under every pair of them that set no
+# key in common (results/sensitivity/sensitivity_pairs.csv).
 sensitivity:
   variants: all
   cct_max_s: 0.5
   feasibility: true
+  pairs: true

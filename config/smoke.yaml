@@ -35,6 +35,6 @@ feasibility:
   refine_candidates: 1
   bisections: 2
 
-# two variants (with the tiny search above)
+# two variants and their pair (with the tiny search above)
 sensitivity:
-  variants: [default, swing_torque]
+  variants: [default, swing_torque, static_zp]

@@ -51,17 +51,18 @@ def test_inconsistent_method_and_seed_choices_are_named(tmp_path, override, fiel
     assert f"field '{field}'" in result.stdout + result.stderr
 
 
-def test_readme_rule_graph_is_current():
+def test_documented_rule_graph_is_current():
     result = subprocess.run([*SNAKEMAKE, "--rulegraph", "mermaid-js"], capture_output=True,
                             text=True, cwd=ROOT, check=True)
-    readme = (ROOT / "README.md").read_text()
-    block = readme.split("```mermaid\n", 1)[1].split("```", 1)[0]
+    doc = (ROOT / "docs" / "outputs.md").read_text()
+    block = doc.split("```mermaid\n", 1)[1].split("```", 1)[0]
 
     def graph(text):  # nodes and edges (in no fixed order); style lines carry only colours
         return [line.strip() for line in text.splitlines() if "[" in line or "-->" in line]
 
     assert sorted(graph(block)) == sorted(graph(result.stdout)), (
-        "README's rule graph is stale: paste `snakemake --rulegraph mermaid-js` into it")
+        "docs/outputs.md's rule graph is stale: paste `snakemake --rulegraph mermaid-js` "
+        "into it")
 
 
 def test_readme_quickstart_is_the_documented_one():

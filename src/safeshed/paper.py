@@ -37,6 +37,7 @@ PAPER_DATA = {
     "reach": "max_shed_training_faults.csv",
     "feasibility": "feasibility.csv",
     "sensitivity": "sensitivity.csv",
+    "sensitivity_pairs": "sensitivity_pairs.csv",
     "inputs": "inputs.json",
 }
 POLICIES = "policies"

@@ -9,9 +9,20 @@ from safeshed.case.build import make_case
 from safeshed.errors import InputError
 from safeshed.eval.evaluate import metrics_table, run_controller
 from safeshed.eval.metrics import envelope_margin_pu
-from safeshed.eval.sensitivity import sensitivity_table, variant_config
+from safeshed.eval.sensitivity import (
+    interacting_pairs,
+    pairs_table,
+    sensitivity_table,
+    variant_config,
+)
 from safeshed.rl.env import env_from_config
-from safeshed.settings.sensitivity import VARIANTS, Variant, restores_commented_out, variant_of
+from safeshed.settings.sensitivity import (
+    VARIANTS,
+    Variant,
+    restores_commented_out,
+    variant_of,
+    variant_pairs,
+)
 from safeshed.sim import acmotor as am
 from safeshed.sim.simulator import Simulator
 from safeshed.studies.stability import critical_clearing_time
@@ -21,13 +32,14 @@ from conftest import checked
 
 @pytest.fixture(scope="module")
 def short(project_config):
-    """The default configuration on a 3-s horizon, two variants, no feasibility search."""
+    """The default configuration on a 3-s horizon, three variants and their pair, no
+    feasibility search."""
     config = project_config.as_dict()
     config["simulation"]["horizon_s"] = 3.0
     # judged within the run after the longest fault (0.28 s), as the configuration check asks
     config["reward"]["unstable_after_clearing_s"] = 1.5
-    config["sensitivity"] = {"variants": ["default", "swing_torque"], "cct_max_s": 0.2,
-                             "feasibility": False}
+    config["sensitivity"] = {"variants": ["default", "swing_torque", "static_zp"],
+                             "cct_max_s": 0.2, "feasibility": False, "pairs": True}
     return checked(config)
 
 
@@ -126,3 +138,56 @@ def test_a_cct_bound_past_the_run_is_an_error(project_config):
     config["sensitivity"]["cct_max_s"] = 9.5  # the fault starts at 1 s of 10
     with pytest.raises(InputError, match="test configuration.*sensitivity.cct_max_s.*9.5"):
         sensitivity_table(checked(config))
+
+
+def test_pairs_are_the_variants_that_set_no_key_in_common():
+    names = tuple(v.name for v in VARIANTS)
+    pairs = [(a.name, b.name) for a, b in variant_pairs(names)]
+    assert len(set(pairs)) == len(pairs) and all(a != b for a, b in pairs)
+    flat = {name for pair in pairs for name in pair}
+    assert "default" not in flat and flat == set(names) - {"default"}
+    # alternatives of one choice are no pair
+    assert ("fault_x_1e-9", "fault_x_0.1") not in pairs
+    assert ("motor_share_0.43", "motor_share_0.172") not in pairs
+    assert ("static_zp", "static_zip") not in pairs
+    assert ("swing_torque", "static_zp") in pairs and ("q0_rule_b", "contactor_gridpack") in pairs
+    # 17 choices in 9 groups of alternatives (7 fault reactances, 2 shares, 2 static mixes)
+    assert len(pairs) == (17 * 17 - (7 * 7 + 2 * 2 + 2 * 2 + 6)) // 2
+
+
+def test_a_pair_row_is_both_choices_together(short, table):
+    pairs = pairs_table(short)
+    tasks = list(short.evaluation_tasks)
+    assert list(pairs.variant) == ["swing_torque+static_zp"] * len(tasks)
+    assert list(pairs.variant_a) == ["swing_torque"] * len(tasks)
+    assert list(pairs.bus) == [t.bus for t in tasks]
+    column = "no_control_min_v_bus4_from_window0_pu"
+    for alone in ("default", "swing_torque", "static_zp"):
+        rows = table[table.variant == alone].reset_index(drop=True)
+        assert (pairs[column] != rows[column]).all()
+    # the same rows from two workers
+    assert pairs.equals(pairs_table(short, n_jobs=2))
+
+
+def test_no_pairs_is_an_empty_table(short):
+    config = short.as_dict()
+    config["sensitivity"]["pairs"] = False
+    assert pairs_table(checked(config)).empty
+    config["sensitivity"] = {**config["sensitivity"], "pairs": True,
+                             "variants": ["default", "fault_x_0.1", "fault_x_0.05"]}
+    assert pairs_table(checked(config)).empty
+
+
+def test_interacting_pairs_change_what_neither_choice_alone_changes():
+    import pandas as pd
+
+    single = pd.DataFrame({"variant": ["default", "a", "b", "c"], "bus": 4, "duration_s": 0.15,
+                           "feasible": ["no", "no", "no", "yes"]})
+    pairs = pd.DataFrame({"variant_a": ["a", "a"], "variant_b": ["b", "c"], "bus": 4,
+                          "duration_s": 0.15, "feasible": ["yes", "yes"]})
+    found = interacting_pairs(pairs, single)
+    assert list(zip(found.variant_a, found.variant_b)) == [("a", "b")]
+    pairs.loc[0, "feasible"] = "no"
+    assert interacting_pairs(pairs, single).empty
+    with pytest.raises(InputError, match="default"):
+        interacting_pairs(pairs, single[single.variant != "default"])

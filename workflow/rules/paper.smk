@@ -14,6 +14,7 @@ PAPER_FILES = {
     "reach": f"{RESULTS}/evaluate/max_shed/training_faults.csv",
     "feasibility": FEASIBILITY,
     "sensitivity": SENSITIVITY,
+    "sensitivity_pairs": SENSITIVITY_PAIRS,
 }
 
 

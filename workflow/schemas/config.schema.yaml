@@ -676,7 +676,7 @@ properties:
   sensitivity:
     type: object
     additionalProperties: false
-    required: [variants, cct_max_s, feasibility]
+    required: [variants, cct_max_s, feasibility, pairs]
     properties:
       variants:
         description: >-
@@ -698,4 +698,9 @@ properties:
       feasibility:
         description: >-
           also run the search of the action space (issue 17 part 3) on each variant and fault
+        type: boolean
+      pairs:
+        description: >-
+          also run every pair of the variants (but `default`) that set no key in common, on the
+          evaluation faults, into a table of its own (`sensitivity_pairs.csv`)
         type: boolean

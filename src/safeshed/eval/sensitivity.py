@@ -23,6 +23,12 @@ file is. For each variant and each fault of ``faults.evaluation``, the row gives
 
 The margin is safeshed.eval.metrics.envelope_margin_pu: the least, over observed buses and
 windows, of the lowest |V| from the window's start on less the window's level.
+
+``pairs_table`` gives the same row for every pair of the configured variants
+(safeshed.settings.sensitivity.variant_pairs), both overrides merged over the configuration,
+with the columns ``variant_a`` and ``variant_b``; ``interacting_pairs`` reads from it the
+pairs that change a fault's verdict (envelope reachable, max_shed meets it) though neither
+choice alone does.
 """
 
 from __future__ import annotations
@@ -33,7 +39,12 @@ from typing import TYPE_CHECKING, Any
 
 from safeshed.errors import InputError
 from safeshed.names import yes_no
-from safeshed.settings.sensitivity import SensitivitySettings, Variant, variant_of
+from safeshed.settings.sensitivity import (
+    SensitivitySettings,
+    Variant,
+    variant_of,
+    variant_pairs,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -43,15 +54,15 @@ if TYPE_CHECKING:
     from safeshed.settings.environment import Task
 
 
-def variant_config(config: Config, variant: Variant) -> Config:
-    """``config`` with the variant's keys on top, checked as any configuration is; an error
-    names the variant as the layer of a bad key."""
+def variant_config(config: Config, *variants: Variant) -> Config:
+    """``config`` with the variants' keys on top, in order, checked as any configuration is;
+    an error names the variant as the layer of a bad key."""
     from safeshed.config import check, merge_layers
 
-    layer = f"sensitivity variant {variant.name!r} (safeshed.settings.sensitivity.VARIANTS)"
-    data, origins = merge_layers([(config.source, config.as_dict()),
-                                  (layer, variant.override)])
-    return check(data, origins, f"{config.source} + {layer}")
+    layers = [(f"sensitivity variant {v.name!r} (safeshed.settings.sensitivity.VARIANTS)",
+               v.override) for v in variants]
+    data, origins = merge_layers([(config.source, config.as_dict()), *layers])
+    return check(data, origins, " + ".join([config.source, *(name for name, _ in layers)]))
 
 
 def run_columns(prefix: str, env: LoadSheddingEnv, row: dict, lowest: bool) -> dict:
@@ -88,15 +99,19 @@ def feasibility_columns(config: Config, env: LoadSheddingEnv, task: Task) -> dic
             "best_min_f": result.best_f.f_min, "feasibility_episodes": result.episodes}
 
 
-def variant_rows(config: Config, variant: Variant, settings: SensitivitySettings) -> list[dict]:
-    """The rows of one variant: one per evaluation fault."""
+def variant_rows(config: Config, variant: Variant, settings: SensitivitySettings,
+                 *also: Variant) -> list[dict]:
+    """The rows of one variant (with ``also``: of the variants together, named
+    ``a+b``): one per evaluation fault."""
     from safeshed.case.build import make_case
     from safeshed.eval.evaluate import metrics_row, run_controller
     from safeshed.rl.env import env_from_config
     from safeshed.sim.simulator import Fault
     from safeshed.studies.stability import critical_clearing_time
 
-    checked = variant_config(config, variant)
+    checked = variant_config(config, variant, *also)
+    name = "+".join(v.name for v in (variant, *also))
+    description = "; ".join(v.description for v in (variant, *also))
     tasks = list(checked.evaluation_tasks)
     with checked.located():
         case = make_case(checked)
@@ -110,7 +125,7 @@ def variant_rows(config: Config, variant: Variant, settings: SensitivitySettings
         # how the run at the CCT ended
         at_cct = cct_sim.simulate(Fault(task.bus, cct_s, checked.simulation.fault_start_s)
                                   ) if cct_s is not None else None
-        row = {"variant": variant.name, "description": variant.description,
+        row = {"variant": name, "description": description,
                "bus": task.bus, "duration_s": task.duration_s,
                **run_columns("no_control", env, metrics_row(env, quiet), lowest=True),
                "cct_s": math.nan if cct_s is None else cct_s,
@@ -125,10 +140,7 @@ def variant_rows(config: Config, variant: Variant, settings: SensitivitySettings
     return rows
 
 
-def sensitivity_table(config: Config) -> pd.DataFrame:
-    """One row per variant of ``config.sensitivity`` and evaluation fault, in order."""
-    import pandas as pd
-
+def _checked_settings(config: Config) -> SensitivitySettings:
     settings = config.sensitivity
     simulation = config.simulation  # no variant changes the step, the horizon or the start
     longest = simulation.horizon_s - simulation.fault_start_s
@@ -138,9 +150,56 @@ def sensitivity_table(config: Config) -> pd.DataFrame:
             f"must lie in [simulation.step_s, simulation.horizon_s - simulation.fault.start_s]"
             f" = [{simulation.step_s:g}, {longest:g}] s", field="sensitivity.cct_max_s",
             value=settings.cct_max_s))
+    return settings
+
+
+def sensitivity_table(config: Config) -> pd.DataFrame:
+    """One row per variant of ``config.sensitivity`` and evaluation fault, in order."""
+    import pandas as pd
+
+    settings = _checked_settings(config)
     rows = [row for name in settings.variants
             for row in variant_rows(config, variant_of(name), settings)]
     return pd.DataFrame(rows)
+
+
+def pairs_table(config: Config, n_jobs: int = 1) -> pd.DataFrame:
+    """One row per pair of ``variant_pairs`` and evaluation fault, in order, with the
+    columns ``variant_a`` and ``variant_b`` first; empty (no rows) when the section's
+    ``pairs`` is off or no two variants pair. Each pair runs alone, so the table does not
+    depend on the number of workers."""
+    import pandas as pd
+    from joblib import Parallel, delayed
+
+    settings = _checked_settings(config)
+    pairs = variant_pairs(settings.variants) if settings.pairs else ()
+    parts = Parallel(n_jobs=n_jobs)(delayed(variant_rows)(config, a, settings, b)
+                                    for a, b in pairs)
+    rows = [{"variant_a": a.name, "variant_b": b.name, **row}
+            for (a, b), part in zip(pairs, parts, strict=True) for row in part]
+    return pd.DataFrame(rows, columns=None if rows else ["variant_a", "variant_b", "variant"])
+
+
+def interacting_pairs(pairs: pd.DataFrame, single: pd.DataFrame, column: str = "feasible"
+                      ) -> pd.DataFrame:
+    """The rows of ``pairs`` where ``column`` (a yes/no column: ``feasible``,
+    ``max_shed_envelope_met``) differs from the default's although under each of the pair's
+    choices alone it is the default's (``single``: the one-at-a-time table of the same
+    faults): what the two change together and neither alone."""
+    alone = {(r.variant, r.bus, r.duration_s): r[column] for _, r in single.iterrows()}
+
+    def interacts(row) -> bool:
+        default = alone[("default", row.bus, row.duration_s)]
+        return (row[column] != default
+                and alone[(row.variant_a, row.bus, row.duration_s)] == default
+                and alone[(row.variant_b, row.bus, row.duration_s)] == default)
+
+    if pairs.empty:
+        return pairs
+    if "default" not in set(single.variant):
+        raise InputError("has no row of the variant 'default' to compare the pairs with",
+                         field="sensitivity table", value=sorted(set(single.variant)))
+    return pairs[pairs.apply(interacts, axis=1)]
 
 
 def sensitivity_to_file(config: Config, out_csv: Path) -> pd.DataFrame:
@@ -148,6 +207,15 @@ def sensitivity_to_file(config: Config, out_csv: Path) -> pd.DataFrame:
     from safeshed.eval.evaluate import write_table
 
     table = sensitivity_table(config)
+    write_table(table, Path(out_csv))
+    return table
+
+
+def pairs_to_file(config: Config, out_csv: Path, n_jobs: int = 1) -> pd.DataFrame:
+    """The pairs' table, written atomically."""
+    from safeshed.eval.evaluate import write_table
+
+    table = pairs_table(config, n_jobs)
     write_table(table, Path(out_csv))
     return table
 

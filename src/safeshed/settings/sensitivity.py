@@ -37,6 +37,11 @@ The variants, one choice at a time against the configuration they are merged ove
   control step must be a whole number of samples). It acts only on the controlled runs
   (``max_shed``, the feasibility search): its no-control and critical-clearing columns repeat
   the default's, a check that the override reaches nothing else.
+
+Pairs (issue 24 part 2; ``sensitivity.pairs``): two choices harmless alone may matter
+together, so the study also runs every pair of the configured variants but ``default`` whose
+overrides set no key in common (``variant_pairs``): two fault reactances, two motor shares or
+the two static-load mixes set the same key, so they are alternatives, not a pair.
 """
 
 from __future__ import annotations
@@ -104,6 +109,7 @@ class SensitivitySettings:
     variants: tuple[str, ...]
     cct_max_s: float
     feasibility: bool
+    pairs: bool
 
     @classmethod
     def from_section(cls, section: dict) -> SensitivitySettings:
@@ -118,7 +124,8 @@ class SensitivitySettings:
                 raise InputError(f"is not a variant of safeshed.settings.sensitivity; use 'all' "
                                  f"or some of {known}", field="sensitivity.variants",
                                  value=name)
-        return cls(tuple(names), float(section["cct_max_s"]), bool(section["feasibility"]))
+        return cls(tuple(names), float(section["cct_max_s"]), bool(section["feasibility"]),
+                   bool(section["pairs"]))
 
 
 def variant_of(name: str) -> Variant:
@@ -131,3 +138,20 @@ def restores_commented_out(names: tuple[str, ...]) -> bool:
     workflow's sensitivity rule; a case without them lists variants without such one)."""
     return any(variant_of(name).override.get("case", {}).get("restore_commented_out", False)
                for name in names)
+
+
+def _leaf_keys(override: dict, prefix: tuple[str, ...] = ()) -> set[tuple[str, ...]]:
+    """The configuration keys an override sets, as paths."""
+    keys: set[tuple[str, ...]] = set()
+    for key, value in override.items():
+        path = (*prefix, key)
+        keys |= _leaf_keys(value, path) if isinstance(value, dict) else {path}
+    return keys
+
+
+def variant_pairs(names: tuple[str, ...]) -> tuple[tuple[Variant, Variant], ...]:
+    """Every pair of the variants ``names`` but ``default``, in the order of ``names``, whose
+    overrides set no key in common (those are alternatives of one choice)."""
+    variants = [variant_of(name) for name in names if name != "default"]
+    return tuple((a, b) for i, a in enumerate(variants) for b in variants[i + 1:]
+                 if not _leaf_keys(a.override) & _leaf_keys(b.override))
