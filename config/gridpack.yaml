@@ -55,7 +55,7 @@ simulation:
     x_pu: 1.0e-9
 
 # The sensitivity study's variants that change something in this case: the motor share,
-# motor logic, reactive base, contactor and 1e-9-pu fault variants are this case's own
+# motor logic, reactive base, contactor, thermal and 1e-9-pu fault variants are this case's own
 # settings already; motor_share_0.172 is GridPACK's sizing of the default case's record '2'
 # (this case's single records are sized so by motor_share 0.43); and these tables have no
 # commented-out records for gen31_restored.

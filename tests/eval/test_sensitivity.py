@@ -151,8 +151,8 @@ def test_pairs_are_the_variants_that_set_no_key_in_common():
     assert ("motor_share_0.43", "motor_share_0.172") not in pairs
     assert ("static_zp", "static_zip") not in pairs
     assert ("swing_torque", "static_zp") in pairs and ("q0_rule_b", "contactor_gridpack") in pairs
-    # 17 choices in 9 groups of alternatives (7 fault reactances, 2 shares, 2 static mixes)
-    assert len(pairs) == (17 * 17 - (7 * 7 + 2 * 2 + 2 * 2 + 6)) // 2
+    # 18 choices in 10 groups of alternatives (7 fault reactances, 2 shares, 2 static mixes)
+    assert len(pairs) == (18 * 18 - (7 * 7 + 2 * 2 + 2 * 2 + 7)) // 2
 
 
 def test_a_pair_row_is_both_choices_together(short, table):

@@ -18,6 +18,10 @@ The variants, one choice at a time against the configuration they are merged ove
 - ``contactor_gridpack``: GridPACK's contactor rule on recovery (its dropout ramp applies
   while the voltage rises too, reconnecting motors before the reclose ramp) instead of the
   WECC description's (``simulation.contactor_rule``, docs/models.md 6.7).
+- ``motor_thermal_gridpack``: GridPACK's thermal protection of the motors (a running part A
+  heats with the last step's power over the present voltage, so a bolted fault trips it as
+  it stalls; ``simulation.motor_thermal``, docs/models.md 6.6) instead of the WECC
+  description's.
 - ``fault_x_*``: the fault's reactance. The default 1e-6 pu is bolted. GridPACK's full-Y
   dynamic simulation (dsf_components.cpp, mode ``onFY``) adds -j1e5 pu to the faulted bus's
   diagonal, a fault reactance of 1e-5 pu, up to commit 83617924 (2023-03-08), and -j1e9 pu
@@ -82,6 +86,8 @@ VARIANTS: tuple[Variant, ...] = (
             {"simulation": {"q0_rule": "b"}}),
     Variant("contactor_gridpack", "motor contactor: GridPACK's rule on recovery",
             {"simulation": {"contactor_rule": "gridpack"}}),
+    Variant("motor_thermal_gridpack", "motor thermal protection: GridPACK's",
+            {"simulation": {"motor_thermal": "gridpack"}}),
     _fault_x(1e-9, "GridPACK onFY since commit 83617924"),
     _fault_x(1e-5, "GridPACK onFY up to commit 83617924"),
     _fault_x(1e-3, "sweep above GridPACK's"),
