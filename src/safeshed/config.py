@@ -25,7 +25,13 @@ from safeshed.envelope import Envelope
 from safeshed.errors import InputError
 from safeshed.settings.ars import ARSArgs
 from safeshed.settings.case import CaseSpec, parse_case_spec
-from safeshed.settings.environment import EnvironmentSettings, Task, environment_steps
+from safeshed.settings.environment import (
+    EnvironmentSettings,
+    Task,
+    evaluation_tasks,
+    grid_durations,
+    training_tasks,
+)
 from safeshed.settings.feasibility import FeasibilitySettings
 from safeshed.settings.reward import RewardSpec
 from safeshed.settings.sensitivity import SensitivitySettings
@@ -191,10 +197,6 @@ class MethodSettings:
     tasks: str  # "all" training tasks, or the "feasible" ones (the feasibility table's)
     environment: tuple  # (key, value) of its keys of the environment section (): the run's
     seeds: tuple[int, ...] | None  # None: the top-level seeds
-
-
-# Keys of a methods entry that are not ARS settings.
-METHOD_KEYS = ("tasks", "environment", "seeds")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -533,54 +535,40 @@ def check_horizon(data: Mapping, origin_of, longest: tuple[float, str] | None) -
 
 def _typed(data: dict, source: str) -> Config:
     """The settings dataclasses of every section present. ``data`` passed the schema: what
-    is left to check are the rules within a section that the schema cannot say."""
+    is left to check are the rules within a section that the schema cannot say. Each section
+    a training reads is built by its settings module (safeshed.settings, safeshed.envelope:
+    modules of the training key, safeshed.rl.trainkey); this only calls them."""
     fields: dict[str, Any] = {}
     if "case" in data:
-        spec = parse_case_spec(data["case"])
-        # the mapping keeps the path as configured (the training key and the case artifact
-        # hold it, the same from any working directory); the settings hold where it is
-        project = find_project()
-        if not spec.tables_dir.is_absolute() and project is not None:
-            spec = dataclasses.replace(spec, tables_dir=project / spec.tables_dir)
-        if not spec.tables_dir.is_dir():
-            raise InputError(f"is not a folder (a relative path is taken from the project "
-                             f"folder, else from the working directory {Path.cwd()})",
-                             field="case.tables_dir", value=str(spec.tables_dir))
-        fields["case"] = spec
+        fields["case"] = parse_case_spec(data["case"], find_project())
     if "simulation" in data:
         fields["simulation"] = parse_settings(data["simulation"])
     if "envelope" in data:
         fields["envelope"] = Envelope.from_section(data["envelope"])
     if "reward" in data:
-        fields["reward"] = RewardSpec(**{k: float(v) for k, v in data["reward"].items()})
+        fields["reward"] = RewardSpec.from_section(data["reward"])
     if "environment" in data:
-        fields["environment"] = _environment(data["environment"], fields.get("simulation"))
+        fields["environment"] = EnvironmentSettings.from_section(data["environment"],
+                                                                 fields.get("simulation"))
     if "faults" in data:
         faults = data["faults"]
-        fields["training_tasks"] = tuple(Task(b, float(d)) for b in faults["training"]["buses"]
-                                         for d in faults["training"]["durations_s"])
-        fields["evaluation_tasks"] = tuple(Task(f["bus"], float(f["duration_s"]))
-                                           for f in faults["evaluation"])
-        fields["grid_durations_s"] = tuple(map(float, faults["grid"]["durations_s"]))
+        fields["training_tasks"] = training_tasks(faults)
+        fields["evaluation_tasks"] = evaluation_tasks(faults)
+        fields["grid_durations_s"] = grid_durations(faults)
     if "baselines" in data:
         fields["uvls_stages"] = tuple(UVLSStage(**{k: float(v) for k, v in stage.items()})
                                       for stage in data["baselines"]["uvls"]["stages"])
     if "ars" in data:
-        base = ARSArgs(**{**data["ars"], "hidden": tuple(data["ars"]["hidden"])})
-        base.check()
-        fields["ars"] = base
+        fields["ars"] = ARSArgs.from_section(data["ars"])
     if "methods" in data:
         methods = []
         for method, entry in data["methods"].items():
-            args = None
-            if "ars" in fields:
-                args = dataclasses.replace(fields["ars"], **{k: v for k, v in entry.items()
-                                                             if k not in METHOD_KEYS})
-                args.check()
+            args = fields["ars"].for_method(entry) if "ars" in fields else None
             override = entry.get("environment", {})
             if override and "environment" in data:  # the merged section, checked as the section
                 with _located_in(f"methods.{method}.environment", override):
-                    _environment({**data["environment"], **override}, fields.get("simulation"))
+                    EnvironmentSettings.from_section({**data["environment"], **override},
+                                                     fields.get("simulation"))
             seeds = tuple(entry["seeds"]) if "seeds" in entry else None
             methods.append((method, MethodSettings(args, entry.get("tasks", "all"),
                                                    tuple(override.items()), seeds)))
@@ -599,18 +587,6 @@ def _typed(data: dict, source: str) -> Config:
     if "sensitivity" in data:
         fields["sensitivity"] = SensitivitySettings.from_section(data["sensitivity"])
     return Config(source=source, data_json=json.dumps(data, sort_keys=True), **fields)
-
-
-def _environment(section: Mapping, simulation: SimulationSettings | None
-                 ) -> EnvironmentSettings:
-    """EnvironmentSettings of a checked ``environment`` section; with the simulation settings,
-    also the rule between them: samples and control steps fall on integration steps."""
-    settings = EnvironmentSettings(
-        control_step_s=float(section["control_step_s"]), sample_s=float(section["sample_s"]),
-        history=section["history"], max_shed_per_step=float(section["max_shed_per_step"]))
-    if simulation is not None:
-        environment_steps(simulation, settings)
-    return settings
 
 
 @contextlib.contextmanager

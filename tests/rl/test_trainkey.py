@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import subprocess
@@ -89,6 +90,28 @@ def _edited(config, path, value):
 def test_a_keyed_value_changes_the_key(base, path, value):
     config, tasks = base
     assert _key(_edited(config, path, value), tasks) != _key(config, tasks)
+
+
+@pytest.mark.parametrize("section, changes", [
+    ("simulation", {"step_s": 0.0025}), ("reward", {"c1": 100.0}),
+    ("envelope", {"min_v_pu": (0.7, 0.8, 0.9, 0.96)}), ("environment", {"history": 5}),
+    ("case", {"motor_share": 0.3}),
+])
+def test_a_typed_value_changes_the_key(base, section, changes):
+    """The settings a training receives are in the key beside the mapping they are made of:
+    a change of how a settings module builds them changes the key with the mapping alone."""
+    config, tasks = base
+    typed = dataclasses.replace(getattr(config, section), **changes)
+    edited = dataclasses.replace(config, **{section: typed})
+    assert edited.as_dict() == config.as_dict()
+    assert _key(edited, tasks) != _key(config, tasks)
+
+
+def test_the_typed_settings_hold_no_absolute_path(base):
+    config, tasks = base
+    document = trainkey.method_document(config, "sars", 0, tasks, "case")
+    assert "tables_dir" not in document["settings"]["case"]
+    assert str(ROOT) not in json.dumps(document)
 
 
 @pytest.mark.parametrize("path, value", [

@@ -9,6 +9,13 @@ anything else (a figure, the paper, the command line, the evaluation, the docs).
   environment as the method trains in it (``Config.for_method``), and the method's ARS
   settings with the seed (not ``checkpoint_every``: when a checkpoint is written changes
   nothing, tests/rl/test_checkpoint.py);
+- the typed settings the training receives, made of those sections by the settings modules
+  (``settings``: the case spec but its ``tables_dir``, the simulation settings, the
+  envelope, the reward spec, the method's environment settings; the ARS settings above are
+  typed already). The modules that make them are in ``KEYED``; safeshed.config only reads,
+  merges and checks the files and calls them, so its source is not in the key. The case
+  spec's ``tables_dir`` is where the tables are, an absolute path that differs with the
+  working directory: the mapping holds it as configured and ``case_sha256`` what was read;
 - the tasks, in their order (the log has a column per task);
 - the SHA-256 of the case artifact's bytes (``case_sha256``);
 - the SHA-256 of every module in ``KEYED`` (one entry per file, so that a stale key names the
@@ -44,7 +51,7 @@ if TYPE_CHECKING:
     from safeshed.rl.env import Task
 
 KEY_FORMAT = "safeshed-training-key"
-KEY_VERSION = 1
+KEY_VERSION = 2
 SHORT = 12  # characters of a short key
 
 # The configuration sections a training reads (the environment as the method's).
@@ -73,7 +80,9 @@ KEYED = (
 
 # The modules a training imports whose source does not decide its bits, each with why.
 EXEMPT = {
-    "config.py": "parses the configuration; the parsed values are in the key",
+    "config.py": ("reads, merges and schema-checks the configuration and calls the KEYED "
+                  "settings modules that build each setting a training receives; the "
+                  "mapping and those settings are in the key"),
     "errors.py": "the messages of refused inputs; a training that runs raised none",
     "atomic.py": "writes files in one step; the bytes written are the callers'",
     "hashing.py": "hashes files for the keys; a change of it changes the keys it makes",
@@ -137,12 +146,23 @@ def case_sha256(config: Config, case_file: Path | None = None) -> str:
         return file_sha256(path)
 
 
+def typed_settings(config: Config) -> dict:
+    """The typed settings of ``SECTIONS`` that a training receives, as JSON values: the case
+    spec without its ``tables_dir`` (where the tables are: it differs with the working
+    directory; the mapping holds the path as configured, ``case_sha256`` what was read)."""
+    case = dataclasses.asdict(config.case)
+    del case["tables_dir"]
+    return {"case": case, **{name: dataclasses.asdict(getattr(config, name))
+                             for name in SECTIONS if name != "case"}}
+
+
 def problem_document(config: Config, tasks: list[Task], case_hash: str) -> dict:
     """Everything of the key but the ARS settings. ``config``: the method's
     (``Config.for_method``), holding at least ``SECTIONS``."""
     data = config.as_dict()
     return {"format": KEY_FORMAT, "version": KEY_VERSION,
             "config": {name: data[name] for name in SECTIONS},
+            "settings": typed_settings(config),
             "tasks": [dataclasses.asdict(t) for t in tasks],
             "case_sha256": case_hash,
             "modules_sha256": module_hashes(),

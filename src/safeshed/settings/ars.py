@@ -3,9 +3,13 @@ a ``methods`` entry changes some of them for its method (safeshed.config.MethodS
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 
 from safeshed.errors import InputError
+
+# Keys of a methods entry that are not ARS settings (safeshed.config.MethodSettings).
+METHOD_KEYS = ("tasks", "environment", "seeds")
 
 
 @dataclass(frozen=True)
@@ -29,6 +33,21 @@ class ARSArgs:
     lambda_max: float = 1e3
     lambda_step: float = 1.0  # eta of the dual gradient rule
     checkpoint_every: int = 10
+
+    @classmethod
+    def from_section(cls, section: Mapping) -> ARSArgs:
+        """The checked ``ars`` section (seed 0), its rules checked (safeshed.config, the one
+        caller)."""
+        args = cls(**{**section, "hidden": tuple(section["hidden"])})
+        args.check()
+        return args
+
+    def for_method(self, entry: Mapping) -> ARSArgs:
+        """These settings with the ARS keys of a ``methods`` entry over them (its other keys,
+        ``METHOD_KEYS``, are not ARS settings), checked."""
+        args = replace(self, **{k: v for k, v in entry.items() if k not in METHOD_KEYS})
+        args.check()
+        return args
 
     def check(self) -> None:
         def bad(name: str, why: str) -> InputError:

@@ -37,14 +37,24 @@ class CaseSpec:
     restore_commented_out: bool
 
 
-def parse_case_spec(case: dict) -> CaseSpec:
+def parse_case_spec(case: dict, project: Path | None = None) -> CaseSpec:
     """CaseSpec of the ``case`` section, which the schema checked (safeshed.config, the one
-    caller)."""
+    caller). A relative ``tables_dir`` is taken from ``project`` (the project folder), else
+    from the working directory; it must be a folder. The configuration's mapping keeps the
+    path as configured (the training key and the case artifact hold it, the same from any
+    working directory); the settings hold where it is."""
+    tables_dir = Path(case["tables_dir"])
+    if not tables_dir.is_absolute() and project is not None:
+        tables_dir = project / tables_dir
+    if not tables_dir.is_dir():
+        raise InputError(f"is not a folder (a relative path is taken from the project "
+                         f"folder, else from the working directory {Path.cwd()})",
+                         field="case.tables_dir", value=str(tables_dir))
     centre, pf = case["load_centre"], case["power_flow"]
     transformer = centre["transformer"]
     return CaseSpec(
         name=case["name"],
-        tables_dir=Path(case["tables_dir"]),
+        tables_dir=tables_dir,
         transformer_r_pu=float(transformer["r_pu"]),
         transformer_x_pu=float(transformer["x_pu"]),
         transformer_ratio_pu=float(transformer["ratio_pu"]),

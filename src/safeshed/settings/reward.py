@@ -3,6 +3,7 @@ safety function (paper, eq. 2), which safeshed.rl.reward computes."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 
@@ -17,3 +18,9 @@ class RewardSpec:
     unstable_v_pu: float  # ... ends the episode with unstable_reward
     action_tolerance: float  # |a| above this counts as a request to shed
     max_v_pu: float  # upper edge of the safe band in the safety function
+
+    @classmethod
+    def from_section(cls, section: Mapping) -> RewardSpec:
+        """The ``reward`` section, which the schema checked key by key (safeshed.config, the
+        one caller)."""
+        return cls(**{k: float(v) for k, v in section.items()})
