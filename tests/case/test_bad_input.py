@@ -260,3 +260,24 @@ def test_wsieg1_refuses_what_is_not_modelled(case_config, tmp_path):
           "jbus: 0,")
     _fails(case_config, tmp_path,
            r"governors\.yaml, field 'db2', value 0\.01: governor record 4 \(WSIEG1\): only 0")
+
+
+def _wsieg1_table(case_config, points) -> None:
+    pairs = [*points, *[(0.0, 0.0)] * (5 - len(points))]
+    table = ", ".join(f"gv{k}_pu: {x}, pgv{k}_pu: {y}" for k, (x, y) in enumerate(pairs, 1))
+    _edit(tables(case_config) / "governors.yaml", "  model: IEEEG1\n  params: {jbus: 0,",
+          f"  model: WSIEG1\n  params: {{db1: 0.0, err: 0.0, db2: 0.0, {table}, iblock: 0, "
+          "jbus: 0,")
+
+
+def test_a_wsieg1_table_may_leave_its_trailing_points_zero(case_config, tmp_path):
+    _wsieg1_table(case_config, [(0.0, 0.0), (0.5, 0.6), (1.0, 1.0)])
+    case = _build(case_config, tmp_path)
+    assert [g["model"] for g in case.dynamics["governors"]].count("WSIEG1") == 1
+
+
+def test_a_wsieg1_table_refuses_zeros_between_its_points(case_config, tmp_path):
+    _wsieg1_table(case_config, [(0.2, 0.2), (0.0, 0.0), (1.0, 1.0)])
+    _fails(case_config, tmp_path,
+           r"governors\.yaml, field 'gv2_pu', value 0\.0: governor record 4 \(WSIEG1\): the "
+           r"gate-valve table: must be set with pgv2_pu: a pair of zeros within the table")

@@ -241,7 +241,8 @@ def _read_governors(path: Path, genrou: set) -> list[dict]:
 
 def _check_wsieg1(values: dict, path: Path, context: str) -> None:
     """What safeshed.sim.wsieg1 models: DB1 >= 0; ERR, DB2 and IBLOCK 0; no table (ten zeros)
-    or one whose positions and flows increase."""
+    or one whose used points (before any trailing pairs of zeros) increase
+    (safeshed.sim.wsieg1.table_problem)."""
     if values["db1"] < 0.0:
         raise InputError(f"{context} (WSIEG1): must be >= 0", file=path, field="db1",
                          value=values["db1"])
@@ -251,13 +252,14 @@ def _check_wsieg1(values: dict, path: Path, context: str) -> None:
                              value=values[name])
     if not any(values[name] for name in WSIEG1_TABLE):
         return
-    for axis in ("gv", "pgv"):
-        for k in range(2, 6):
-            here, before = values[f"{axis}{k}_pu"], values[f"{axis}{k - 1}_pu"]
-            if not here > before:
-                raise InputError(f"{context} (WSIEG1): the gate-valve table must increase "
-                                 f"({axis}{k - 1}_pu = {before})", file=path,
-                                 field=f"{axis}{k}_pu", value=here)
+    from safeshed.sim.wsieg1 import table_problem  # the simulator's rule (numba: only here)
+
+    _, problem = table_problem([values[f"gv{k}_pu"] for k in range(1, 6)],
+                               [values[f"pgv{k}_pu"] for k in range(1, 6)])
+    if problem is not None:
+        key, value, requirement = problem
+        raise InputError(f"{context} (WSIEG1): the gate-valve table: must be {requirement}",
+                         file=path, field=key, value=value)
 
 
 def _read_motor(path: Path) -> dict:

@@ -154,7 +154,8 @@ IEEEG1_PMAX_RUN_PU = 20  # valve limits in force, set by ieeeg1_init
 IEEEG1_PMIN_RUN_PU = 21
 # WSIEG1's additions (safeshed.sim.wsieg1); 0 in an IEEEG1 row
 IEEEG1_DB1_PU = 22  # intentional deadband on the speed deviation
-IEEEG1_GV_TABLE = 23  # 1: the gate-valve table below maps GV to the flow into the turbine
+IEEEG1_GV_TABLE = 23  # n > 0: the first n points of the gate-valve table below map GV to the
+# flow into the turbine (0: no table, the flow is GV)
 IEEEG1_GV1_PU = 24  # GV1..GV5 in columns 24..28, PGV1..PGV5 in 29..33
 IEEEG1_PGV1_PU = 29
 IEEEG1_GV_POINTS = 5
@@ -253,7 +254,7 @@ def _ieeeg1_flow(p, i, gv):
     """The flow into the turbine at valve position gv: gv, or WSIEG1's table of it."""
     if p[i, IEEEG1_GV_TABLE] == 0.0:
         return gv
-    return piecewise_linear(gv, p[i], IEEEG1_GV1_PU, IEEEG1_PGV1_PU, IEEEG1_GV_POINTS)
+    return piecewise_linear(gv, p[i], IEEEG1_GV1_PU, IEEEG1_PGV1_PU, int(p[i, IEEEG1_GV_TABLE]))
 
 
 @njit(cache=True, _nrt=False)
@@ -287,7 +288,8 @@ def ieeeg1_init(p, pm0):
         # the valve position giving that flow (WSIEG1's table inverted; pack checks it is
         # increasing)
         gv0 = (flow0 if p[i, IEEEG1_GV_TABLE] == 0.0 else
-               piecewise_linear(flow0, p[i], IEEEG1_PGV1_PU, IEEEG1_GV1_PU, IEEEG1_GV_POINTS))
+               piecewise_linear(flow0, p[i], IEEEG1_PGV1_PU, IEEEG1_GV1_PU,
+                                int(p[i, IEEEG1_GV_TABLE])))
         flags[i] = _widen(p, i, IEEEG1_PMIN_PU, IEEEG1_PMAX_PU, IEEEG1_PMIN_RUN_PU,
                           IEEEG1_PMAX_RUN_PU, gv0, IEEEG1_FLAG_P_WIDENED)
         x0[i, IEEEG1_GV_PU] = gv0

@@ -13,7 +13,7 @@ PSS/E DYR record (2 ICONs, 33 CONs, 1 ICON; per unit on the machine's MBASE):
 | db1 | pu | intentional deadband on the speed deviation, pu of nominal speed |
 | err | pu | ERR, the deadband's hysteresis; only 0 is accepted |
 | db2 | pu | unintentional deadband (backlash) on the valve position; only 0 is accepted |
-| gv1_pu ... gv5_pu | pu | gate-valve table: valve positions, increasing |
+| gv1_pu ... gv5_pu | pu | gate-valve table: valve positions, increasing (see below) |
 | pgv1_pu ... pgv5_pu | pu | gate-valve table: flow at each position, increasing |
 | iblock | - | IBLOCK, blocking of the valve limits at the initial point; only 0 is accepted |
 
@@ -26,7 +26,10 @@ Equations (IEEEG1's, docs/models.md 5.2, with the two additions):
     x4 = F/(1 + sT4), x5 = x4/(1 + sT5), x6 = x5/(1 + sT6), x7 = x6/(1 + sT7)
     Pm = (K1 + K2) x4 + (K3 + K4) x5 + (K5 + K6) x6 + (K7 + K8) x7
 
-A table of ten zeros is no table (F = GV), as in PSS/E. The initial valve position is the
+A table of ten zeros is no table (F = GV), as in PSS/E. PSS/E and GridPACK data often fill
+only the first points and leave the rest zero (GV4 = PGV4 = GV5 = PGV5 = 0): trailing pairs of
+zeros after at least two points are unused, and the table is its used points; a pair of zeros
+between used points is refused. The initial valve position is the
 table's inverse at Pm0/(K1 + ... + K8). With DB1 = 0 and no table (or a table that is the
 identity), WSIEG1 is IEEEG1 (a test holds them equal bit for bit), and a WSIEG1 is packed
 into a row of the IEEEG1 table and runs in its kernels.
@@ -74,9 +77,38 @@ _SPEC = (gv.IEEEG1_SPEC
          + (("iblock", _IBLOCK, RULE_FINITE),))
 
 
+def table_problem(xs: Sequence[float], ys: Sequence[float]
+                  ) -> tuple[int, tuple[str, float, str] | None]:
+    """(the used points, None) of a gate-valve table (positions ``xs``, flows ``ys``; 0 used
+    points: no table), else (0, (key, value, what it must be)). The used points are those
+    before the trailing pairs of zeros (PSS/E and GridPACK data often fill only the first
+    points): at least two, with no pair of zeros among them, positions and flows increasing.
+    Pure Python: safeshed.case.dynamics checks the case's tables with it too."""
+    used = len(xs)
+    while used > 0 and xs[used - 1] == 0.0 and ys[used - 1] == 0.0:
+        used -= 1
+    if used == 0:
+        return 0, None
+    if used < 2:
+        return 0, ("gv2_pu", float(xs[1]), "set with pgv2_pu: a table needs two points (the "
+                   "trailing pairs of zeros are unused points)")
+    for k in range(1, used):
+        if xs[k] == ys[k] == 0.0:
+            return 0, (f"gv{k + 1}_pu", 0.0, f"set with pgv{k + 1}_pu: a pair of zeros within "
+                       f"the table (only the trailing pairs of zeros are unused points)")
+    for name, values in (("gv", xs), ("pgv", ys)):
+        for k in range(1, used):
+            if not values[k] > values[k - 1]:
+                return 0, (f"{name}{k + 1}_pu", float(values[k]),
+                           f"> {name}{k}_pu = {values[k - 1]} (the table must increase)")
+    return used, None
+
+
 def pack_wsieg1(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0) -> np.ndarray:
     """WSIEG1 units as rows of the IEEEG1 table [n, IEEEG1_N_PARAMS]: IEEEG1's checks, and
-    ERR = DB2 = IBLOCK = 0, a table of zeros or of increasing positions and flows."""
+    ERR = DB2 = IBLOCK = 0, a table of zeros or of increasing positions and flows: at least two
+    points, then any number of trailing pairs of zeros (unused points). IEEEG1_GV_TABLE holds
+    the number of used points (0: no table)."""
     model = "WSIEG1"
     table = read_records(model, records, _SPEC, _IBLOCK + 1)
     n_points = gv.IEEEG1_GV_POINTS
@@ -86,12 +118,8 @@ def pack_wsieg1(records: Sequence[Mapping[str, object]], min_lag_s: float = 0.0)
                 raise bad_value(model, unit, key, row[column], "0 (the only value modelled)")
         xs = row[gv.IEEEG1_GV1_PU:gv.IEEEG1_GV1_PU + n_points]
         ys = row[gv.IEEEG1_PGV1_PU:gv.IEEEG1_PGV1_PU + n_points]
-        if not (xs.any() or ys.any()):
-            continue  # no table
-        for name, values in (("gv", xs), ("pgv", ys)):
-            for k in range(1, n_points):
-                if not values[k] > values[k - 1]:
-                    raise bad_value(model, unit, f"{name}{k + 1}_pu", values[k],
-                                    f"> {name}{k}_pu = {values[k - 1]} (the table must increase)")
-        row[gv.IEEEG1_GV_TABLE] = 1.0
+        used, problem = table_problem(xs.tolist(), ys.tolist())
+        if problem is not None:
+            raise bad_value(model, unit, *problem)
+        row[gv.IEEEG1_GV_TABLE] = float(used)  # 0: no table
     return gv.finish_ieeeg1_rows(model, table, min_lag_s)
