@@ -4,6 +4,8 @@ the workflow's scripts check it, and a private copy of the case tables."""
 from __future__ import annotations
 
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +13,27 @@ import pytest
 from safeshed.config import Config, config_from_sections, read_config
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args: str | Path, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    """``python -m safeshed.cli ARGS`` in ``cwd``, its output captured as text."""
+    return subprocess.run([sys.executable, "-m", "safeshed.cli", *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd)
+
+
+def one_line_error(result: subprocess.CompletedProcess, *needles: str,
+                   nothing_in: Path | None = None) -> str:
+    """Exit status 2, one line on stderr holding every needle, nothing on stdout; with
+    ``nothing_in``, nothing written in that folder. The line."""
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("safeshed: error: "), result.stderr
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    assert result.stdout == ""
+    if nothing_in is not None:
+        assert list(nothing_in.iterdir()) == [], "a refused command wrote files"
+    return lines[0]
 
 
 def checked(mapping: dict, source: str = "test configuration") -> Config:

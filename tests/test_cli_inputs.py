@@ -14,7 +14,8 @@ import pytest
 from safeshed.cli.main import main
 from safeshed.npzfile import save_npz
 
-from conftest import ROOT
+from conftest import ROOT, one_line_error
+from conftest import run_cli as run
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "1", "--dry-run"]
 
@@ -24,22 +25,6 @@ def snakemake(*args: str) -> subprocess.CompletedProcess:
     result = subprocess.run([*SNAKEMAKE, *args], capture_output=True, text=True, cwd=ROOT)
     result.output = result.stdout + result.stderr
     return result
-
-
-def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "safeshed.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd)
-
-
-def one_line_error(result: subprocess.CompletedProcess, *needles: str) -> str:
-    """Exit status 2, one line on stderr holding every needle, nothing on stdout."""
-    assert result.returncode == 2, (result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("safeshed: error: "), result.stderr
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    assert result.stdout == ""
-    return lines[0]
 
 
 def write(path: Path, text: str | bytes) -> Path:
@@ -229,8 +214,7 @@ def test_snakemake_config_numbers_in_lists_and_mappings_are_numbers():
     (["simulate", "--bogus", "--out", "{tmp}/r.csv"], ["unrecognized arguments: --bogus"]),
 ])
 def test_meaningless_arguments_are_refused(tmp_path, argv, words):
-    one_line_error(run(*[a.format(tmp=tmp_path) for a in argv]), *words)
-    assert list(tmp_path.iterdir()) == []
+    one_line_error(run(*[a.format(tmp=tmp_path) for a in argv]), *words, nothing_in=tmp_path)
 
 
 def _policy(path: Path, theta=None, std=None, meta=None) -> Path:

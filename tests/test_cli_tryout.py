@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
@@ -23,18 +21,14 @@ from safeshed.rl.faults import read_tasks, write_fault_sets
 from safeshed.rl.problem import LoadSheddingProblem
 from safeshed.rl.training import save_policy, train_policy
 
-from conftest import ROOT
+from conftest import ROOT, one_line_error
+from conftest import run_cli as run
 
 # a tiny training: two iterations of two directions on one fault, a small network
 TINY = {"faults": {"training": {"buses": [4], "durations_s": [0.15]}},
         "ars": {"iterations": 2, "directions": 2, "top_directions": 1, "hidden": [8, 8],
                 "checkpoint_every": 1}}
 CONFIG = str(ROOT / "config" / "config.yaml")
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "safeshed.cli", *args], capture_output=True,
-                          text=True, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")
@@ -222,15 +216,6 @@ EVALUATE_BAD = {
 }
 
 
-def assert_one_line_error(result: subprocess.CompletedProcess, needles: list[str]) -> None:
-    assert result.returncode == 2, (result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("safeshed: error: "), result.stderr
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    assert result.stdout == ""
-
-
 @pytest.mark.parametrize("case", EVALUATE_BAD)
 def test_evaluate_bad_input_is_one_line_and_writes_nothing(case, tmp_path):
     argv, needles = EVALUATE_BAD[case]
@@ -238,8 +223,7 @@ def test_evaluate_bad_input_is_one_line_and_writes_nothing(case, tmp_path):
     if "--plot" not in argv:
         argv += ["--plot", str(tmp_path / "r.png")]
     result = run("evaluate", *argv, "--out", str(tmp_path / "t.csv"))
-    assert_one_line_error(result, needles)
-    assert list(tmp_path.iterdir()) == []
+    one_line_error(result, *needles, nothing_in=tmp_path)
 
 
 def test_evaluate_policy_of_another_observation_size(other_policy, tiny, tmp_path):
@@ -249,8 +233,7 @@ def test_evaluate_policy_of_another_observation_size(other_policy, tiny, tmp_pat
                  "--fault-bus", "4", "--duration", "0.15", "--plot", str(tmp_path / "r.png"),
                  "--out", str(tmp_path / "t.csv"))
     message = f"made for {obs_dim} observations and 3 actions, not {expected}"
-    assert_one_line_error(result, [str(path), f"value {obs_dim}", message])
-    assert list(tmp_path.iterdir()) == []
+    one_line_error(result, str(path), f"value {obs_dim}", message, nothing_in=tmp_path)
 
 
 TRAIN_BAD = {
@@ -274,15 +257,14 @@ TRAIN_BAD = {
 def test_train_bad_input_is_one_line_and_writes_nothing(case, tmp_path):
     argv, needles = TRAIN_BAD[case]
     result = run("train", *argv, "--out", str(tmp_path / "out"))
-    assert_one_line_error(result, needles)
-    assert list(tmp_path.iterdir()) == []
+    one_line_error(result, *needles, nothing_in=tmp_path)
 
 
 def test_train_out_must_be_a_folder(tmp_path):
     out = tmp_path / "a_file"
     out.write_text("keep")
     result = run("train", "--method", "sars", "--seed", "0", "--out", str(out))
-    assert_one_line_error(result, [str(out), "is a file, not a folder"])
+    one_line_error(result, str(out), "is a file, not a folder")
     assert out.read_text() == "keep" and list(tmp_path.iterdir()) == [out]
 
 
@@ -306,8 +288,7 @@ def test_both_commands_check_the_configuration_as_the_workflow_does(command, cas
              "--out", str(tmp_path / "t.csv")] if command == "evaluate"
             else ["--method", "sars", "--seed", "0", "--out", str(tmp_path / "out")])
     result = run(command, "--config", CONFIG, "--config", str(bad), *argv)
-    assert_one_line_error(result, [f"safeshed: error: {bad}, ", *needles])
-    assert list(tmp_path.iterdir()) == []
+    one_line_error(result, f"safeshed: error: {bad}, ", *needles, nothing_in=tmp_path)
 
 
 def test_an_output_that_is_an_input_is_refused(tmp_path):
@@ -316,7 +297,7 @@ def test_an_output_that_is_an_input_is_refused(tmp_path):
     config.write_text("seeds: [0]\n")
     result = run("evaluate", "--config", CONFIG, "--config", str(config), "--controller", "uvls",
                  "--fault-bus", "4", "--duration", "0.15", "--out", str(config))
-    assert_one_line_error(result, [str(config), "is also the file of --config"])
+    one_line_error(result, str(config), "is also the file of --config")
     assert config.read_text() == "seeds: [0]\n"
 
 
@@ -327,8 +308,8 @@ def test_train_into_the_folder_of_another_training_is_refused(trained, tiny, tmp
     for argv in (["--method", "ars", "--seed", "0"], ["--method", "sars", "--seed", "1"]):
         result = run("train", "--config", CONFIG, "--config", str(tiny[0]), *argv,
                      "--out", str(out))
-        assert_one_line_error(result, [str(out), "holds another training (method 'sars', "
-                                                 "seed 0", "--replace"])
+        one_line_error(result, str(out), "holds another training (method 'sars', seed 0",
+                       "--replace")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     # asked to replace it, the folder then holds the new training only
     copy = tmp_path / "copy"

@@ -192,6 +192,14 @@ def add_motor_logic(command: argparse.ArgumentParser) -> None:
                               "simulation.motor_logic)")
 
 
+def add_motor_modes(command: argparse.ArgumentParser, both: bool = True) -> None:
+    """``--no-motors`` and, with ``both``, ``--both``: their meaning is ``motor_modes``'s."""
+    command.add_argument("--no-motors", action="store_true",
+                         help="A/C motor records as static loads")
+    if both:
+        command.add_argument("--both", action="store_true", help="with and without motors")
+
+
 def motor_modes(args: argparse.Namespace) -> tuple[bool, ...]:
     """Motors on, off, or both (``--no-motors``, ``--both``)."""
     return (True, False) if args.both else (not args.no_motors,)

@@ -6,6 +6,7 @@ import argparse
 
 from safeshed.cli.arguments import (
     add_motor_logic,
+    add_motor_modes,
     case_and_settings,
     check_buses,
     compiling_notice,
@@ -24,8 +25,7 @@ def add(commands, config_help: str) -> None:
     cct.add_argument("--max", type=decimal, default=0.5,
                      help="longest duration tried, s: a whole number of integration steps; "
                           "a bus that keeps synchronism at it is printed as '>= MAX'")
-    cct.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
-    cct.add_argument("--both", action="store_true", help="with and without motors")
+    add_motor_modes(cct)
     add_motor_logic(cct)
     cct.set_defaults(run=run)
 

@@ -6,6 +6,7 @@ import argparse
 
 from safeshed.cli.arguments import (
     add_motor_logic,
+    add_motor_modes,
     check_buses,
     check_outputs,
     command_case,
@@ -31,7 +32,7 @@ def add(commands, config_help: str) -> None:
     sim.add_argument("--step", type=decimal, help="integration step, s (default from config)")
     sim.add_argument("--horizon", type=decimal,
                      help="simulated time, s, at most 60 (default from config)")
-    sim.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
+    add_motor_modes(sim, both=False)
     add_motor_logic(sim)
     sim.add_argument("--out", type=path_arg, required=True, help="trajectory CSV")
     sim.add_argument("--summary", action="store_true", help="print recovery figures")

@@ -6,6 +6,7 @@ import argparse
 
 from safeshed.cli.arguments import (
     add_motor_logic,
+    add_motor_modes,
     case_and_settings,
     check_buses,
     compiling_notice,
@@ -32,8 +33,7 @@ def add(commands, config_help: str) -> None:
                       default=[0.01, 0.005, 0.0025, 0.002, 0.001],
                       help="steps compared, s")
     conv.add_argument("--reference", type=decimal, default=0.0005, help="reference step, s")
-    conv.add_argument("--no-motors", action="store_true", help="A/C motor records as static loads")
-    conv.add_argument("--both", action="store_true", help="with and without motors")
+    add_motor_modes(conv)
     add_motor_logic(conv)
     conv.set_defaults(run=run)
 
