@@ -186,7 +186,7 @@ def test_interacting_pairs_change_what_neither_choice_alone_changes():
     pairs = pd.DataFrame({"variant_a": ["a", "a"], "variant_b": ["b", "c"], "bus": 4,
                           "duration_s": 0.15, "feasible": ["yes", "yes"]})
     found = interacting_pairs(pairs, single)
-    assert list(zip(found.variant_a, found.variant_b)) == [("a", "b")]
+    assert list(zip(found.variant_a, found.variant_b, strict=True)) == [("a", "b")]
     pairs.loc[0, "feasible"] = "no"
     assert interacting_pairs(pairs, single).empty
     with pytest.raises(InputError, match="default"):
