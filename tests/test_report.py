@@ -57,3 +57,39 @@ def test_a_missing_input_is_named_and_nothing_is_written(tmp_path):
     (tmp_path / "bad.json").write_text("[1, 2]")
     with pytest.raises(InputError, match="bad.json: must hold a JSON object"):
         write_report_pages(tmp_path / "bad.json", summary, claims, provenance)
+
+
+def _summary(*verdicts: str) -> dict:
+    return {"claims": [{"id": f"C{k + 1}", "short": f"claim {k + 1}", "seeds_agreeing": 7,
+                        "seeds": 10, "fraction_low": 0.348, "fraction_high": 0.933,
+                        "verdict": word} for k, word in enumerate(verdicts)]}
+
+
+def test_the_readme_claim_table_is_the_summaries():
+    from safeshed.report import README_END, README_START, claims_markdown, readme_with_claims
+
+    table = claims_markdown([("a", _summary("reproduced", "inconclusive"), "a.json"),
+                             ("b", _summary("not reproduced", "reproduced"), "b.json")])
+    lines = table.splitlines()
+    assert lines[0] == ("| claim | the paper says | a: seeds agreeing (interval) | verdict | "
+                        "b: seeds agreeing (interval) | verdict |")
+    assert lines[2] == "| C1 | claim 1 | 7 of 10 (0.35 to 0.93) | reproduced | 7 of 10 (0.35 " \
+                       "to 0.93) | not reproduced |"
+    assert len(lines) == 4
+    readme = f"# x\n{README_START}\nold\n{README_END}\nrest\n"
+    expected = f"# x\n{README_START}\n\n{table}\n{README_END}\nrest\n"
+    assert readme_with_claims(readme, table) == expected
+    with pytest.raises(InputError, match="markers of the claim table"):
+        readme_with_claims("# x\n", table)
+
+
+def test_cases_with_other_claims_are_refused():
+    from safeshed.report import claims_markdown
+
+    with pytest.raises(InputError, match="b.json, field 'claims'.*other claims"):
+        claims_markdown([("a", _summary("reproduced", "reproduced"), "a.json"),
+                         ("b", _summary("reproduced"), "b.json")])
+    with pytest.raises(InputError, match=r"b.json, field 'claims\[0\]': lacks \['short'\]"):
+        bad = _summary("reproduced")
+        del bad["claims"][0]["short"]
+        claims_markdown([("b", bad, "b.json")])

@@ -1,7 +1,8 @@
 """Two pages of the Snakemake report (`snakemake --report report.html`), as HTML the report
 shows inline: the verdict on each of the paper's claims, from ``summary.json``, and how the
 figures were made, from ``MANIFEST.json``. Both are views of those files, with no number of
-their own.
+their own. And the README's claim table (Markdown), from each case's committed
+``summary.json``: ``python -m safeshed.report`` rewrites it, tests/test_readme.py checks it.
 """
 
 from __future__ import annotations
@@ -46,6 +47,17 @@ def _read_json(path: Path) -> dict:
     return document
 
 
+def _claims(summary: dict, source: str, keys: tuple[str, ...]) -> list[dict]:
+    claims = summary.get("claims")
+    if not isinstance(claims, list) or not claims:
+        raise InputError("has no list of claims", file=source, field="claims")
+    for k, claim in enumerate(claims):
+        missing = [key for key in keys if key not in claim]
+        if missing:
+            raise InputError(f"lacks {missing}", file=source, field=f"claims[{k}]")
+    return claims
+
+
 def _cell(value: object) -> str:
     value = yes_no(value)
     return html.escape("" if value is None else str(value))
@@ -59,14 +71,8 @@ def _page(title: str, body: str) -> str:
 
 def claims_html(summary: dict, source: str = "summary.json") -> str:
     """The claim table of ``summary`` (the document the rule ``summary`` writes)."""
-    claims = summary.get("claims")
-    if not isinstance(claims, list) or not claims:
-        raise InputError("has no list of claims", file=source, field="claims")
     rows = []
-    for k, claim in enumerate(claims):
-        missing = [key for key, _ in CLAIM_COLUMNS if key not in claim]
-        if missing:
-            raise InputError(f"lacks {missing}", file=source, field=f"claims[{k}]")
+    for claim in _claims(summary, source, tuple(key for key, _ in CLAIM_COLUMNS)):
         shown = {**claim, "method": controller_name(claim["method"])}
         rows.append("<tr>" + "".join(f"<td>{_cell(shown[key])}</td>"
                                      for key, _ in CLAIM_COLUMNS) + "</tr>")
@@ -74,6 +80,55 @@ def claims_html(summary: dict, source: str = "summary.json") -> str:
     note = f"<p>{html.escape(VERDICT_RULE)}</p>\n"
     return _page("The paper's claims", f"<table>\n{head}\n" + "\n".join(rows)
                  + "\n</table>\n" + note)
+
+
+# The README's claim table: one column pair per case, from its paper's data folder.
+README_CASES = (("default case", "paper/data/summary.json"),
+                ("GridPACK case", "paper/data/gridpack/summary.json"))
+README_START = ("<!-- the claim table is generated from paper/data: python -m safeshed.report "
+                "writes it, tests/test_readme.py checks it -->")
+README_END = "<!-- end of the claim table -->"
+
+
+def claims_markdown(cases: list[tuple[str, dict, str]]) -> str:
+    """The README's claim table: a row per claim, and per case (name, summary, its file) the
+    seeds agreeing with the paper with their interval, and the verdict. The cases must hold
+    the same claims, in the same order."""
+    keys = ("id", "short", "seeds_agreeing", "seeds", "fraction_low", "fraction_high",
+            "verdict")
+    tables = [(name, _claims(summary, source, keys), source) for name, summary, source in cases]
+    ids = [c["id"] for c in tables[0][1]]
+    for _, claims, source in tables[1:]:
+        if [c["id"] for c in claims] != ids:
+            raise InputError(f"holds other claims than {tables[0][2]}", file=source,
+                             field="claims", value=[c["id"] for c in claims])
+    head = "| claim | the paper says | " + " | ".join(
+        f"{name}: seeds agreeing (interval) | verdict" for name, _, _ in tables) + " |"
+    rule = "|---|---|" + "---|---|" * len(tables)
+    rows = []
+    for k, claim_id in enumerate(ids):
+        cells = [claim_id, tables[0][1][k]["short"]]
+        for _, claims, _ in tables:
+            c = claims[k]
+            cells += [f"{c['seeds_agreeing']} of {c['seeds']} "
+                      f"({c['fraction_low']:.2f} to {c['fraction_high']:.2f})", c["verdict"]]
+        rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join([head, rule, *rows]) + "\n"
+
+
+def readme_with_claims(readme: str, table: str, source: str = "README.md") -> str:
+    """``readme`` with the text between the claim table's markers replaced by ``table``."""
+    start, end = readme.find(README_START), readme.find(README_END)
+    if start < 0 or end < start:
+        raise InputError(f"lacks the markers of the claim table ({README_START!r} ... "
+                         f"{README_END!r})", file=source)
+    return readme[:start + len(README_START)] + "\n\n" + table + "\n" + readme[end:]
+
+
+def readme_claims(root: Path) -> str:
+    """The claim table of the cases' summaries committed under ``root``."""
+    return claims_markdown([(name, _read_json(root / path), path)
+                            for name, path in README_CASES])
 
 
 def _render(value: object) -> str:
@@ -116,3 +171,12 @@ def write_report_pages(summary_json: Path, manifest_json: Path, claims_out: Path
     provenance = provenance_html(_read_json(manifest_json), str(manifest_json))
     write_text(claims_out, claims)
     write_text(provenance_out, provenance)
+
+
+if __name__ == "__main__":  # python -m safeshed.report: rewrite the README's claim table
+    from safeshed.config import CHECKOUT
+
+    path = CHECKOUT / "README.md"
+    write_text(path, readme_with_claims(path.read_text(encoding="utf-8"),
+                                        readme_claims(CHECKOUT)))
+    print(f"wrote the claim table of {path}")

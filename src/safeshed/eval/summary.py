@@ -51,6 +51,7 @@ class Claim:
     statements: tuple[tuple[int | None, tuple[float, float] | None, bool], ...]
     inferred: bool  # read from a figure of the paper, not stated in its text
     text: str
+    short: str  # the claim in a few words (the README's table)
 
 
 CLAIMS = (
@@ -59,15 +60,19 @@ CLAIMS = (
            (8, (0.95, 1.5), False), (18, (0.95, 1.5), False)), False,
           "Standard ARS on the trained bus-4 fault: the voltages at buses 7, 8 and 18 do not "
           "recover to 0.9 pu within 0.5 s after clearing, and those at buses 8 and 18 not to "
-          "0.95 pu within 1.5 s (Fig. 3)."),
+          "0.95 pu within 1.5 s (Fig. 3).",
+          "standard ARS misses the envelope on the trained bus-4 fault"),
     Claim("C2", "safe", 4, ((WHOLE, WHOLE, True),), False,
           "Safe ARS on the trained bus-4 fault: the voltages at all buses 4, 7, 8 and 18 "
-          "recover as required (Fig. 4)."),
+          "recover as required (Fig. 4).",
+          "safe ARS meets it on the trained bus-4 fault"),
     Claim("C3", "standard", 7, ((WHOLE, WHOLE, False),), True,
           "Standard ARS on the unseen bus-7 fault does not meet the criterion (inferred from "
-          "Fig. 5: the text says only that safe ARS does better)."),
+          "Fig. 5: the text says only that safe ARS does better).",
+          "standard ARS misses it on the unseen bus-7 fault"),
     Claim("C4", "safe", 7, ((WHOLE, WHOLE, True),), False,
-          "Safe ARS adapts to the unseen bus-7 fault and meets the criterion (Fig. 6)."),
+          "Safe ARS adapts to the unseen bus-7 fault and meets the criterion (Fig. 6).",
+          "safe ARS meets it on the unseen bus-7 fault"),
 )
 
 
@@ -187,6 +192,7 @@ def claims(evaluation: dict[str, dict[int, pd.DataFrame]], roles: dict[str, str]
         word, low, high = verdict(len(agreeing), len(per_seed), confidence)
         row = runs[figure_seed]
         out.append({"id": claim.id, "method": method, "bus": claim.bus, "paper": claim.text,
+                    "short": claim.short,
                     "inferred": claim.inferred, "statements": statements,
                     "paper_envelope_met": all(e for _, _, e in claim.statements),
                     "ours_envelope_met": bool(row["envelope_met"]),
