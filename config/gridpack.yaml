@@ -14,6 +14,8 @@ paper_pdf: results/gridpack/paper/replication.pdf
 # Its paper's data, and its published trainings (paper/data/gridpack/trainings/), are
 # committed beside the default case's.
 paper_data_dir: paper/data/gridpack
+# Its paper reads this case alone (the default case's paper reads both).
+paper_compare: null
 
 case:
   name: gridpack39_fidvr

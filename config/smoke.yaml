@@ -7,6 +7,8 @@ logs_dir: results/smoke/logs
 figures_dir: results/smoke/figures
 paper_pdf: results/smoke/paper/replication.pdf
 paper_data_dir: results/smoke/paper/data
+# no second case: its paper reads the smoke run alone
+paper_compare: null
 faults:
   training:
     buses: [4]

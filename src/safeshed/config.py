@@ -615,7 +615,9 @@ def key_rows(node: dict, defaults: Any, path: str = "") -> list[tuple[str, str, 
     rows = []
     if "description" in node and path:
         rows.append((path, _default(defaults), node["description"]))
-    if node.get("type") == "object" and "properties" in node:
+    types = node.get("type")
+    if (types == "object" or isinstance(types, list) and "object" in types) \
+            and "properties" in node:  # an object, or an object or null
         for key, child in node["properties"].items():
             value = defaults.get(key) if isinstance(defaults, dict) else None
             rows += key_rows(child, value, f"{path}.{key}" if path else key)

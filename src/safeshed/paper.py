@@ -9,6 +9,13 @@ rule's threshold, the version, the commits the trainings ran at and the machine)
 compiles from those copies, so that the committed folder is exactly what the paper read
 (``compile_paper`` rebuilds the PDF from it alone). Typst writes no date
 (``#set document(date: none)``), so the same inputs give the same PDF bytes.
+
+With config ``paper_compare``, the paper also reads a second case's ``COMPARE_DATA`` from
+that case's own data folder, which its own run writes and which lies inside this one's (so
+nothing is copied: the committed data folder is still exactly what the paper read). The
+pairs of modelling choices that change a verdict neither changes alone are found here, for
+each case, by ``safeshed.eval.sensitivity.interacting_pairs`` and passed in ``inputs.json``
+(``pairs``): the paper only prints them.
 """
 
 from __future__ import annotations
@@ -41,11 +48,79 @@ PAPER_DATA = {
     "inputs": "inputs.json",
 }
 POLICIES = "policies"
+# The files of a compared case's data folder the paper reads (its sys.inputs key and name).
+COMPARE_DATA = {f"compare_{key}": PAPER_DATA[key]
+                for key in ("summary", "feasibility", "sensitivity", "sensitivity_pairs")}
+# The yes/no verdicts of the sensitivity tables whose pair interactions the paper reports.
+INTERACTION_COLUMNS = ("feasible", "max_shed_envelope_met")
 
 
 def policy_name(run: str) -> str:
     """Where the policy of a training run (``<method>/seed<seed>``) goes in the data folder."""
     return f"{POLICIES}/{run}.npz"
+
+
+def compare_files(config: dict, root: Path = Path(".")) -> dict[str, str]:
+    """The compared case's files (``COMPARE_DATA``'s keys -> paths from the project folder
+    ``root``) of config ``paper_compare``; none when it is null or absent. A folder outside
+    ``paper_data_dir``, or one that lacks a file, is an InputError naming the key (and, for a
+    missing file, the command that writes it)."""
+    compare = config.get("paper_compare")
+    if not compare:
+        return {}
+    data_dir = Path(compare["data_dir"])
+    own = Path(config["paper_data_dir"])
+    if (root / own).resolve() not in (root / data_dir).resolve().parents:
+        raise InputError(f"must lie inside paper_data_dir ({own}), so that the committed data "
+                         "are exactly what the paper read", field="paper_compare.data_dir",
+                         value=str(data_dir))
+    files = {key: (data_dir / name).as_posix() for key, name in COMPARE_DATA.items()}
+    missing = [name for key, name in COMPARE_DATA.items() if not (root / files[key]).is_file()]
+    if missing:
+        raise InputError(
+            f"holds no {', '.join(missing)}: the {compare['name']}'s own run writes "
+            f"{'it' if len(missing) == 1 else 'them'} (snakemake --cores 2 --configfile "
+            f"{compare['configfile']}); or set paper_compare to null (--config paper_compare=)",
+            field="paper_compare.data_dir", value=str(data_dir))
+    return files
+
+
+def _cell(value):
+    """A table cell as JSON: text as it is, a number as a number, missing as null."""
+    if isinstance(value, str):
+        return value
+    if value is None or value != value:  # NaN: a run that failed
+        return None
+    return value.item() if hasattr(value, "item") else value
+
+
+def pair_study(single_csv: Path, pairs_csv: Path) -> dict:
+    """What the paper says of a case's pairs of modelling choices: how many pairs were run,
+    and, per yes/no verdict of ``INTERACTION_COLUMNS``, the rows of ``interacting_pairs``
+    (the pairs that change it on a fault though neither choice alone does) with the
+    default's value beside the pair's; null for a verdict the tables do not hold (no
+    search)."""
+    import pandas as pd
+
+    from safeshed.eval.sensitivity import interacting_pairs
+
+    single = pd.read_csv(single_csv)
+    pairs = pd.read_csv(pairs_csv)
+    run = (pairs[["variant_a", "variant_b"]].drop_duplicates() if not pairs.empty
+           else pairs.iloc[0:0])
+    defaults = {(r.bus, r.duration_s): r for _, r in single[single.variant == "default"].iterrows()}
+    interactions: dict[str, list | None] = {}
+    for column in INTERACTION_COLUMNS:
+        if column not in single or not (pairs.empty or column in pairs):
+            interactions[column] = None
+            continue
+        found = pairs.iloc[0:0] if pairs.empty else interacting_pairs(pairs, single, column)
+        interactions[column] = [
+            {"variant_a": r.variant_a, "variant_b": r.variant_b, "bus": int(r.bus),
+             "duration_s": float(r.duration_s), "value": _cell(r[column]),
+             "default": _cell(defaults[(r.bus, r.duration_s)][column])}
+            for _, r in found.iterrows()]
+    return {"pairs_run": len(run), "interactions": interactions}
 
 
 def _copy(source: Path, target: Path) -> None:
@@ -84,10 +159,13 @@ def write_paper_data(data_dir: Path, files: dict[str, str], policies: dict[str, 
 
 
 def paper_inputs(config: dict, responses: dict, trainings: dict[str, str],
-                 citation: Path) -> dict:
+                 citation: Path, pairs: dict[str, tuple[Path, Path]] | None = None) -> dict:
     """``inputs.json``. ``responses``: figure name -> (role, fault bus, paper figure number,
-    method); ``trainings``: the params.json of each training run (by run name)."""
+    method); ``trainings``: the params.json of each training run (by run name); ``pairs``:
+    per case (``this``, ``compare``) its sensitivity and pairs tables, read by
+    ``pair_study``."""
     return {
+        "pairs": {case: pair_study(*tables) for case, tables in (pairs or {}).items()},
         "config": config,
         "responses": [{"name": name, "role": role, "bus": bus, "number": number,
                        "method": method, "controller": controller_name(method)}
@@ -109,6 +187,13 @@ def compile_paper(source: Path, pdf: Path, data_dir: Path, figures_dir: Path,
     the project folder, outside which typst reads nothing)."""
     root = root.resolve()
     paths = {key: Path(data_dir) / name for key, name in PAPER_DATA.items()}
+    # the compared case's files, from the folder the data folder's configuration names
+    inputs_json = root / paths["inputs"]
+    written = json.loads(inputs_json.read_text(encoding="utf-8")) if inputs_json.is_file() else {}
+    compare = written.get("config", {}).get("paper_compare")
+    if compare:
+        paths.update({key: Path(compare["data_dir"]) / name
+                      for key, name in COMPARE_DATA.items()})
     sys_inputs = {}
     for key, path in {**paths, "figures": Path(figures_dir)}.items():
         resolved = (root / path).resolve()

@@ -1,8 +1,10 @@
 # Stage 7: the replication paper (Typst, compiled with the typst package) and the manifest
 # of the figures (how they were made). The paper reads copies of its files in
 # config paper_data_dir (safeshed.paper.PAPER_DATA), committed with the default run's paper.
+# With config paper_compare it also reads a second case's files (safeshed.paper.COMPARE_DATA)
+# where that case's own run wrote them, inside paper_data_dir (committed with it).
 
-from safeshed.paper import PAPER_DATA, policy_name
+from safeshed.paper import PAPER_DATA, compare_files, policy_name
 
 PAPER_DATA_DIR = config["paper_data_dir"]
 PAPER_FILES = {
@@ -18,6 +20,13 @@ PAPER_FILES = {
 }
 
 
+def paper_compare(wildcards):
+    """The compared case's files (config paper_compare), by key; none without one. A missing
+    file is an error naming the key and the command that writes it, raised only when the
+    paper is wanted (a training or a figure does not need them)."""
+    return compare_files(config)
+
+
 def training_runs(name):
     """``name`` (params.json, policy.npz) of every training run, by run (method/seed)."""
     return {f"{m}/seed{s}": f"{RESULTS}/train/{m}/seed{s}/{name}"
@@ -26,6 +35,7 @@ def training_runs(name):
 
 rule paper:
     input:
+        unpack(paper_compare),
         source="paper/replication.typ",
         bibliography="paper/references.yml",
         citation="CITATION.cff",

@@ -59,6 +59,31 @@ properties:
       copies, so that the committed data are exactly what the paper read
     type: string
     minLength: 1
+  paper_compare:
+    description: >-
+      a second case the paper reads beside this one (its claims, feasibility and sensitivity,
+      side by side); `null` or absent: none. Its folder's `summary.json`, `feasibility.csv`,
+      `sensitivity.csv` and `sensitivity_pairs.csv`, which that case's own run writes, are
+      the paper rule's inputs; the folder must lie inside `paper_data_dir`, so that the
+      committed data are exactly what the paper read. `--config paper_compare=` turns it off
+    type: [object, "null"]
+    additionalProperties: false
+    required: [name, data_dir, configfile]
+    properties:
+      name:
+        description: the compared case's name in the paper (its table's columns, its text)
+        type: string
+        minLength: 1
+      data_dir:
+        description: that case's paper data folder (its `paper_data_dir`)
+        type: string
+        minLength: 1
+      configfile:
+        description: >-
+          the configuration whose run writes that folder (`snakemake --cores 2 --configfile
+          <configfile>`), named by the error when the folder lacks a file
+        type: string
+        minLength: 1
   case:
     type: object
     additionalProperties: false
