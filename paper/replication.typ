@@ -13,6 +13,18 @@
 #let feas = csv(input("feasibility"), row-type: dictionary)
 #let sens = csv(input("sensitivity"), row-type: dictionary)
 #let fig(name) = input("figures") + "/" + name + ".pdf"
+// A second case read beside this one (config paper_compare: its own run's files, from its
+// data folder), and each case's pairs of modelling choices that change a verdict neither
+// changes alone (found by safeshed.paper.pair_study, in inputs.json).
+#let CP = C.at("paper_compare", default: none)
+#let pair-studies = P.at("pairs", default: (:))
+#let cases = ((label: "this case", S: S, feas: feas, sens: sens,
+               pairs: pair-studies.at("this", default: none)),) + if CP == none { () } else {
+  ((label: "the " + CP.name, S: json(input("compare_summary")),
+    feas: csv(input("compare_feasibility"), row-type: dictionary),
+    sens: csv(input("compare_sensitivity"), row-type: dictionary),
+    pairs: pair-studies.at("compare", default: none)),)
+}
 
 // Numbers as the data give them: a CSV cell is text, empty when missing.
 #let value(x) = if x == none or x == "" { none } else { float(x) }
@@ -242,13 +254,35 @@ from the original's figures: its text says only that safe ARS does better.]
   ..S.claims.map(c => ([#c.id], [#c.paper])).flatten(),
 )
 
-#table(
-  columns: (auto, auto, auto, auto, auto, auto),
-  stroke: 0.4pt,
-  [*claim*], [*method*], [*fault bus*], [*seeds agreeing*], [*interval*], [*verdict*],
-  ..S.claims.map(c => ([#c.id], [#name(c.method)], [#c.bus], [#c.seeds_agreeing of #c.seeds],
-    [#span(c.fraction_low, c.fraction_high)], [*#c.verdict*])).flatten(),
-)
+#let claim-cells(c) = if c == none { ([--], [--], [--]) } else {
+  ([#c.seeds_agreeing of #c.seeds], [#span(c.fraction_low, c.fraction_high)], [*#c.verdict*])
+}
+#if CP == none {
+  table(
+    columns: (auto, auto, auto, auto, auto, auto),
+    stroke: 0.4pt,
+    [*claim*], [*method*], [*fault bus*], [*seeds agreeing*], [*interval*], [*verdict*],
+    ..S.claims.map(c => ([#c.id], [#name(c.method)], [#c.bus], ..claim-cells(c))).flatten(),
+  )
+} else [
+  Each claim is judged on both cases: this one and #cases.at(1).label (its own run, with its
+  own trainings; `docs/cases.md`).
+  #let other = cases.at(1).S
+  #table(
+    columns: (auto, auto, auto, auto, auto, auto, auto, auto, auto),
+    stroke: 0.4pt,
+    table.header(
+      table.cell(rowspan: 2)[*claim*], table.cell(rowspan: 2)[*method*],
+      table.cell(rowspan: 2)[*fault bus*], table.cell(colspan: 3)[*this case*],
+      table.cell(colspan: 3)[*#CP.name*],
+      [*seeds agreeing*], [*interval*], [*verdict*], [*seeds agreeing*], [*interval*], [*verdict*]),
+    ..S.claims.map(c => {
+      let o = other.claims.find(x => x.id == c.id)
+      ([#c.id], [#name(c.method)#if o != none and o.method != c.method [ (#CP.name: #name(o.method))]],
+       [#c.bus], ..claim-cells(c), ..claim-cells(o))
+    }).flatten(),
+  )
+]
 
 Statement by statement: what the paper says, the figure seed's lowest voltage from the
 window's time on (the lowest after clearing for the whole envelope), and the seeds for
@@ -460,6 +494,170 @@ when, on the evaluation fault at bus #first-bus, the #name("max_shed") meets the
   #list-of(reachable.map(r => raw(r.variant))) #if reachable.len() == 1 [does] else [do]:
   under #if reachable.len() == 1 [it] else [them] some policy with the paper's actions can
   meet the bus-#first-bus envelope, and C2 could hold.
+]
+
+== Pairs of modelling choices <pairs>
+
+Two choices can change together what neither changes alone. The pairwise study reruns the
+evaluation faults under every pair of the variants above that set no configuration key in
+common (`sensitivity.pairs`), both choices at once. A pair _interacts_ on a fault when a
+verdict under the pair differs from the default's although under each of its two choices
+alone it is the default's (`safeshed.eval.sensitivity.interacting_pairs`). The verdicts are
+the search's (feasible) and the #name("max_shed")'s (meets the envelope).
+
+// The evaluation fault's row of a case's feasibility table.
+#let eval-feas(k, bus) = k.feas.find(r => int(r.bus) == bus and r.fault_set != "training")
+// The one-at-a-time variants that change a fault's yes/no `column` from the default's;
+// none when the table lacks it (no search).
+#let alone-changes(k, bus, column) = {
+  let rows = k.sens.filter(r => int(r.bus) == bus)
+  let base = rows.find(r => r.variant == "default")
+  if base == none or column not in base { none } else {
+    rows.filter(r => r.variant != "default" and r.at(column) != "" and r.at(column) != base.at(column))
+  }
+}
+#let alone-default(k, bus, column) = {
+  let base = k.sens.find(r => int(r.bus) == bus and r.variant == "default")
+  if base == none { none } else { base.at(column, default: none) }
+}
+// The pairs that change it though neither choice alone does (interacting_pairs' rows, from
+// inputs.json); none when the pairs were not run or hold no such verdict.
+#let pair-changes(k, bus, column) = {
+  if k.pairs == none { none } else {
+    let found = k.pairs.interactions.at(column, default: none)
+    if found == none { none } else { found.filter(r => r.bus == bus) }
+  }
+}
+#let pair-name(r) = [#raw(r.variant_a) + #raw(r.variant_b)]
+#let verdict-name(column) = if column == "feasible" [search: feasible] else [#name("max_shed"): meets the envelope]
+#let interaction-columns = ("feasible", "max_shed_envelope_met")
+
+#for k in cases [
+  #let n = if k.pairs == none { 0 } else { k.pairs.pairs_run }
+  On #k.label, #if n == 0 [no pair was run (`sensitivity.pairs` off, or no two variants pair).] else [#plural(n, "pair") of choices #if n == 1 [was] else [were] run on #plural(eval-faults.len(), "evaluation fault").]
+]
+
+#table(
+  columns: (auto, auto, auto, auto, 1fr),
+  stroke: 0.4pt,
+  [*case*], [*fault bus*], [*verdict*], [*default*], [*pairs that change it (the pair's verdict) though neither choice alone does*],
+  ..cases.map(k => eval-faults.map(f => interaction-columns.map(column => {
+    let found = pair-changes(k, f.bus, column)
+    ([#k.label], [#f.bus], [#verdict-name(column)], [#yes(alone-default(k, f.bus, column))],
+     [#if found == none [not run] else if found.len() == 0 [none] else [#list-of(found.map(r => [#pair-name(r) (#yes(r.value))]))]])
+  }))).flatten(),
+)
+
+#let c2 = S.claims.find(c => c.id == "C2")
+#let c2-bus = if c2 == none { first-bus } else { c2.bus }
+*What the pairs mean for C2.*
+#for k in cases [
+  #let f = eval-feas(k, c2-bus)
+  #let singles = alone-changes(k, c2-bus, "feasible")
+  #let together = pair-changes(k, c2-bus, "feasible")
+  #let to-yes(rows) = if rows == none { () } else { rows.filter(r => is-yes(r.at("value", default: r.at("feasible", default: none)))) }
+  #let to-no(rows) = if rows == none { () } else { rows.filter(r => not is-yes(r.at("value", default: r.at("feasible", default: none)))) }
+  #if f == none [
+    On #k.label, the search did not run on the bus-#c2-bus evaluation fault.
+  ] else if not is-yes(f.feasible) [
+    On #k.label, no allowed shedding found meets the bus-#c2-bus envelope.
+    #if together == none [The pairs were not searched, so whether two choices together make it reachable is open.] else if to-yes(together).len() == 0 and to-yes(singles).len() == 0 [
+      Neither one choice nor any pair of them makes it reachable: C2 cannot hold there
+      under any modelling choice we tried, and its verdict says nothing about learning.
+    ] else if to-yes(together).len() == 0 [
+      No pair makes it reachable that its choices alone do not:
+      only #list-of(to-yes(singles).map(r => raw(r.variant))) #if to-yes(singles).len() == 1 [does] else [do], one at a time.
+    ] else [
+      #list-of(to-yes(together).map(pair-name)) #if to-yes(together).len() == 1 [makes] else [make] it reachable
+      though neither choice alone does: under #if to-yes(together).len() == 1 [that pair] else [those pairs] C2
+      could hold, so the two choices together decide whether C2 tests the learning.
+    ]
+  ] else [
+    On #k.label, some allowed shedding meets the bus-#c2-bus envelope, so C2 tests the learning.
+    #if together != none and to-no(together).len() > 0 [
+      #list-of(to-no(together).map(pair-name)) #if to-no(together).len() == 1 [takes] else [take] that
+      away though neither choice alone does: the test rests on those choices.
+    ] else if together != none [No pair of choices takes that away that its choices alone do not.]
+  ]
+]
+
+= What each verdict says <discussion>
+
+Per claim and case: its verdict and interval, what the search of the action space says about
+the claim's fault (@sensitivity), which modelling choices change that (one at a time, and
+in pairs though neither alone, @pairs), and what a reader should conclude.
+
+#let discuss(c, k) = {
+  let claim = k.S.claims.find(x => x.id == c.id)
+  if claim == none { return [#k.label has no verdict on #c.id.] }
+  let f = eval-feas(k, claim.bus)
+  let meets = claim.paper_envelope_met
+  let v = claim.verdict
+  let feasible = f != none and is-yes(f.feasible)
+  let singles = alone-changes(k, claim.bus, "feasible")
+  let together = pair-changes(k, claim.bus, "feasible")
+  [*On #k.label:* *#v*, #claim.seeds_agreeing of #claim.seeds seeds agree
+   (#span(claim.fraction_low, claim.fraction_high)).]
+  [ ]
+  if f == none [The search did not run on this fault.] else if meets {
+    if not feasible [
+      The search finds no allowed shedding that meets the envelope on this fault (best
+      min $f$ #num(f.best_min_f)): no policy with the paper's actions can meet it, so the
+      claim cannot hold on this case for any policy.
+    ] else if v == "reproduced" [
+      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW),
+      and the policy learned to.
+    ] else if v == "not reproduced" [
+      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW),
+      so the policy failed to learn what is reachable.
+    ] else [
+      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW);
+      the seeds do not decide whether the policy learns it.
+    ]
+  } else {
+    if not feasible [
+      The search finds no allowed shedding that meets the envelope on this fault: every
+      policy misses it, so a miss says nothing about the method's learning.
+    ] else if v == "reproduced" [
+      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW),
+      so the miss is the method's own.
+    ] else if v == "not reproduced" [
+      Some allowed shedding meets it, and the method's runs do not miss it as the paper says.
+    ] else [
+      Some allowed shedding meets it; the seeds do not decide whether the method misses it.
+    ]
+  }
+  [ ]
+  if singles == none [The sensitivity study did not search this fault.] else if singles.len() == 0 [
+    No modelling choice alone changes its feasibility.
+  ] else [
+    #list-of(singles.map(r => [#raw(r.variant) (#yes(r.feasible))])) #if singles.len() == 1 [changes] else [change]
+    its feasibility alone.
+  ]
+  [ ]
+  if together == none [No pair of choices was searched on it.] else if together.len() == 0 [
+    No pair changes it that neither choice alone changes.
+  ] else [
+    #list-of(together.map(r => [#pair-name(r) (#yes(r.value))])) #if together.len() == 1 [changes] else [change]
+    it though neither choice alone does.
+  ]
+  [ ]
+  let movers = (if singles == none { () } else { singles.map(r => raw(r.variant)) }) + (if together == none { () } else { together.map(pair-name) })
+  [_To conclude:_ ]
+  if f == none [the verdict stands alone.] else if meets and not feasible [
+    on #k.label this claim is decided by the model, not by the learning#if movers.len() > 0 [; under #list-of(movers) it would test the learning].
+  ] else if meets and v == "reproduced" [the claim is reproduced on #k.label.] else if meets and v == "not reproduced" [
+    on #k.label the claim fails on the learning: a policy that learned what the search finds would meet it.
+  ] else if not meets and not feasible [
+    the claim holds on #k.label for any policy, which does not test standard ARS.
+  ] else if not meets and v == "reproduced" [the claim is reproduced on #k.label, and it tests the method.] else if not meets and v == "not reproduced" [
+    the method meets on #k.label what the paper says it misses.
+  ] else [more seeds would decide it.]
+}
+
+#for c in S.claims [
+  *#c.id* (#c.short).
+  #for k in cases [#discuss(c, k) #parbreak()]
 ]
 
 = What safe ARS learns

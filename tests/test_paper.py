@@ -11,7 +11,8 @@ import pytest
 from safeshed.errors import InputError
 from safeshed.export.peer import PEER_CHECK
 from safeshed.manifest import git_state, job_times, write_manifest
-from safeshed.paper import PAPER_DATA, build_paper, compile_paper, paper_inputs, policy_name
+from safeshed.paper import (COMPARE_DATA, PAPER_DATA, build_paper, compare_files, compile_paper,
+                            paper_inputs, policy_name)
 
 from conftest import ROOT
 
@@ -20,7 +21,22 @@ SOURCE = """#set document(date: none)
 #let P = json(sys.inputs.at("inputs"))
 #let F = csv(sys.inputs.at("feasibility"), row-type: dictionary)
 Claims: #S.claims.len(); seeds #P.config.seeds.len(); feasible #F.at(0).feasible.
+#let CP = P.config.at("paper_compare", default: none)
+#if CP != none [
+  #let O = json(sys.inputs.at("compare_summary"))
+  #let OF = csv(sys.inputs.at("compare_feasibility"), row-type: dictionary)
+  #let OS = csv(sys.inputs.at("compare_sensitivity"), row-type: dictionary)
+  #let OP = csv(sys.inputs.at("compare_sensitivity_pairs"), row-type: dictionary)
+  #CP.name: claims #O.claims.len(); feasible #OF.at(0).feasible; rows #OS.len(), #OP.len().
+]
 """
+# A one-at-a-time table and a pairs table of one fault: a and b leave its verdicts the
+# default's, c changes feasibility alone; a+b changes it together, a+c does not count.
+SINGLE = ("variant,bus,duration_s,feasible,max_shed_envelope_met\n"
+          "default,4,0.15,no,no\na,4,0.15,no,no\nb,4,0.15,no,no\nc,4,0.15,yes,no\n")
+PAIRS = ("variant_a,variant_b,variant,bus,duration_s,feasible,max_shed_envelope_met\n"
+         "a,b,a+b,4,0.15,yes,yes\na,c,a+c,4,0.15,yes,no\nb,c,b+c,4,0.15,yes,no\n")
+TABLES = {"sensitivity": SINGLE, "sensitivity_pairs": PAIRS}
 CITATION = "authors:\n  - name: Us\nversion: 1.2.3\ndate-released: '2026-01-02'\n"
 
 
@@ -36,7 +52,7 @@ def project(tmp_path: Path, claims: int = 2) -> dict[str, str]:
         path = tmp_path / "results" / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps({"claims": list(range(claims))}) if key == "summary"
-                        else "bus,feasible\n4,no\n")
+                        else TABLES.get(key, "bus,feasible\n4,no\n"))
         files[key] = f"results/{name}"
     policy = tmp_path / "results" / "train" / "sars" / "seed0" / "policy.npz"
     policy.parent.mkdir(parents=True)
@@ -46,7 +62,32 @@ def project(tmp_path: Path, claims: int = 2) -> dict[str, str]:
 
 
 def inputs(tmp_path: Path, config: dict, responses: dict | None = None) -> dict:
-    return paper_inputs(config, responses or {}, {}, tmp_path / "CITATION.cff")
+    """inputs.json as the rule writes it: each case's pairs read from its two tables."""
+    pairs = {"this": (tmp_path / "results" / PAPER_DATA["sensitivity"],
+                      tmp_path / "results" / PAPER_DATA["sensitivity_pairs"])}
+    if config.get("paper_compare"):
+        folder = tmp_path / config["paper_compare"]["data_dir"]
+        pairs["compare"] = (folder / PAPER_DATA["sensitivity"],
+                            folder / PAPER_DATA["sensitivity_pairs"])
+    return paper_inputs(config, responses or {}, {}, tmp_path / "CITATION.cff",
+                        pairs if pairs["this"][0].is_file() else None)
+
+
+COMPARED = {"seeds": [0, 1], "paper_data_dir": "data",
+            "paper_compare": {"name": "other case", "data_dir": "data/other",
+                              "configfile": "config/other.yaml"}}
+
+
+def compared_case(tmp_path: Path, claims: int = 3) -> Path:
+    """The compared case's data folder, inside the data folder, as its own run writes it."""
+    folder = tmp_path / "data" / "other"
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "summary.json").write_text(json.dumps({"claims": list(range(claims))}))
+    (folder / "feasibility.csv").write_text("bus,feasible\n4,yes\n")
+    (folder / "sensitivity.csv").write_text(SINGLE)
+    (folder / "sensitivity_pairs.csv").write_text(PAIRS.replace("a,b,a+b,4,0.15,yes,yes",
+                                                                "a,b,a+b,4,0.15,no,yes"))
+    return folder
 
 
 POLICIES = {"sars/seed0": "results/train/sars/seed0/policy.npz"}
@@ -89,6 +130,96 @@ def test_the_data_folder_holds_exactly_what_the_paper_read(tmp_path, monkeypatch
     # and a data folder with other numbers gives another paper
     build(tmp_path, files, "other.pdf")
     assert (tmp_path / "other.pdf").read_bytes() != pdf.read_bytes()
+
+
+def test_the_paper_reads_the_compared_case_from_its_own_folder(tmp_path, monkeypatch):
+    """With paper_compare, the paper reads the other case's files where its own run wrote
+    them, inside the data folder: nothing is copied, the data folder alone rebuilds the
+    paper, and another compared summary gives another paper."""
+    monkeypatch.chdir(tmp_path)
+    files = project(tmp_path)
+    alone = build(tmp_path, files, "alone.pdf")
+    folder = compared_case(tmp_path)
+    assert compare_files(COMPARED, tmp_path) == {
+        key: f"data/other/{name}" for key, name in COMPARE_DATA.items()}
+    both = build(tmp_path, files, "both.pdf", COMPARED)
+    assert both.read_bytes() != alone.read_bytes()
+    compile_paper(Path("p.typ"), tmp_path / "again.pdf", Path("data"), Path("figs"),
+                  root=tmp_path)
+    assert (tmp_path / "again.pdf").read_bytes() == both.read_bytes()
+    written = json.loads((tmp_path / "data" / "inputs.json").read_text())
+    assert written["config"]["paper_compare"] == COMPARED["paper_compare"]
+    assert set(written["pairs"]) == {"this", "compare"}
+    (folder / "summary.json").write_text(json.dumps({"claims": [1]}))
+    compile_paper(Path("p.typ"), tmp_path / "other.pdf", Path("data"), Path("figs"),
+                  root=tmp_path)
+    assert (tmp_path / "other.pdf").read_bytes() != both.read_bytes()
+    # without a compared case (null, as config/smoke.yaml and config/gridpack.yaml set) the
+    # paper is the single case's again
+    build(tmp_path, files, "none.pdf", {**COMPARED, "paper_compare": None})
+    assert (tmp_path / "none.pdf").read_bytes() == alone.read_bytes()
+    assert compare_files({**COMPARED, "paper_compare": None}) == {}
+    assert compare_files({"paper_data_dir": "data"}) == {}
+
+
+def test_a_missing_compared_case_is_one_line_naming_the_key_and_the_command(tmp_path):
+    with pytest.raises(InputError) as missing:
+        compare_files(COMPARED, tmp_path)
+    line = str(missing.value)
+    assert "\n" not in line
+    assert line.startswith("field 'paper_compare.data_dir', value 'data/other': holds no "
+                           "summary.json, feasibility.csv, sensitivity.csv, sensitivity_pairs.csv")
+    assert "(snakemake --cores 2 --configfile config/other.yaml)" in line
+    folder = compared_case(tmp_path)
+    (folder / "sensitivity_pairs.csv").unlink()
+    with pytest.raises(InputError, match="holds no sensitivity_pairs.csv: the other case's "
+                                         "own run writes it"):
+        compare_files(COMPARED, tmp_path)
+    outside = {**COMPARED, "paper_compare": {**COMPARED["paper_compare"], "data_dir": "other"}}
+    with pytest.raises(InputError, match=r"'paper_compare.data_dir', value 'other': must lie "
+                                         r"inside paper_data_dir \(data\)"):
+        compare_files(outside, tmp_path)
+
+
+def test_the_interactions_passed_to_the_paper_are_interacting_pairs_rows(tmp_path):
+    import pandas as pd
+
+    from safeshed.eval.sensitivity import interacting_pairs
+
+    project(tmp_path)
+    compared_case(tmp_path)
+    pairs = inputs(tmp_path, COMPARED)["pairs"]
+    for case, folder in (("this", tmp_path / "results"), ("compare", tmp_path / "data" / "other")):
+        single = pd.read_csv(folder / "sensitivity.csv")
+        table = pd.read_csv(folder / "sensitivity_pairs.csv")
+        assert pairs[case]["pairs_run"] == 3
+        for column in ("feasible", "max_shed_envelope_met"):
+            found = interacting_pairs(table, single, column)
+            assert [(r["variant_a"], r["variant_b"], r["bus"], r["duration_s"], r["value"])
+                    for r in pairs[case]["interactions"][column]] == \
+                list(zip(found.variant_a, found.variant_b, found.bus, found.duration_s,
+                         found[column], strict=True))
+            assert all(r["default"] == "no" for r in pairs[case]["interactions"][column])
+    # this case: a+b makes the fault feasible together; c alone does, so a+c and b+c do not count
+    assert [(r["variant_a"], r["variant_b"]) for r in pairs["this"]["interactions"]["feasible"]] \
+        == [("a", "b")]
+    assert pairs["compare"]["interactions"]["feasible"] == []
+    assert len(pairs["compare"]["interactions"]["max_shed_envelope_met"]) == 1
+
+
+def test_a_study_without_pairs_or_search_passes_what_it_has(tmp_path):
+    single = tmp_path / "single.csv"
+    single.write_text("variant,bus,duration_s,max_shed_envelope_met\ndefault,4,0.15,no\n")
+    empty = tmp_path / "pairs.csv"
+    empty.write_text("variant_a,variant_b,variant\n")
+    doc = paper_inputs({}, {}, {}, _citation(tmp_path), {"this": (single, empty)})
+    assert doc["pairs"]["this"] == {"pairs_run": 0, "interactions": {
+        "feasible": None, "max_shed_envelope_met": []}}
+
+
+def _citation(tmp_path: Path) -> Path:
+    (tmp_path / "CITATION.cff").write_text(CITATION)
+    return tmp_path / "CITATION.cff"
 
 
 def test_a_policy_no_longer_trained_leaves_the_data_folder(tmp_path, monkeypatch):
