@@ -92,7 +92,8 @@
   )
 ]
 
-#let verdicts = S.claims.map(c => c.id + ": " + c.verdict).join(", ")
+#let verdicts-of(summary) = summary.claims.map(c => c.id + ": " + c.verdict).join(", ")
+#let verdicts = verdicts-of(S) + if CP != none { "; on the " + CP.name + ", " + verdicts-of(cases.at(1).S) }
 
 *Abstract.* Vu et al. @vu-safe-ars train emergency load-shedding policies against
 fault-induced delayed voltage recovery (FIDVR) on the IEEE 39-bus system with Augmented
@@ -487,7 +488,7 @@ failed.
 when, on the evaluation fault at bus #first-bus, the #name("max_shed") meets the envelope
 (margin at or above zero) or the search finds a schedule that does.
 #if reachable.len() == 0 [
-  No variant of the #variant-names.len() tried does: in every one the
+  No variant of the #variant-names.len() tried does, one at a time: in every one the
   bus-#first-bus envelope stays out of reach of the paper's actions, so the failure of claim
   C2 there is not a matter of learning.
 ] else [
