@@ -11,8 +11,15 @@ import pytest
 from safeshed.errors import InputError
 from safeshed.export.peer import PEER_CHECK
 from safeshed.manifest import git_state, job_times, write_manifest
-from safeshed.paper import (COMPARE_DATA, PAPER_DATA, build_paper, compare_files, compile_paper,
-                            paper_inputs, policy_name)
+from safeshed.paper import (
+    COMPARE_DATA,
+    PAPER_DATA,
+    build_paper,
+    compare_files,
+    compile_paper,
+    paper_inputs,
+    policy_name,
+)
 
 from conftest import ROOT
 
