@@ -36,13 +36,13 @@ def test_a_missing_compare_case_names_the_key_and_the_command():
     builds it; a target that does not need the paper still resolves."""
     result = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "--quiet"], capture_output=True,
                             text=True, cwd=ROOT)
+    output = result.stdout + result.stderr
     assert result.returncode != 0
     assert ("InputError: field 'paper_compare.data_dir', value 'paper/data/gridpack': holds no "
-            "summary.json") in result.stdout + result.stderr
-    assert "(snakemake --cores 2 --configfile config/gridpack.yaml)" in result.stderr
-    result = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "--quiet",
-                             "figures/fig1_envelope.pdf"], capture_output=True, text=True,
-                            cwd=ROOT)
+            "summary.json") in output
+    assert "(snakemake --cores 2 --configfile config/gridpack.yaml)" in output
+    result = subprocess.run([*SNAKEMAKE, "figures/fig1_envelope.pdf", "--cores", "1", "-n",
+                             "--quiet"], capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, result.stderr
 
 
