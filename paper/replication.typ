@@ -255,8 +255,10 @@ from the original's figures: its text says only that safe ARS does better.]
   ..S.claims.map(c => ([#c.id], [#c.paper])).flatten(),
 )
 
+// a claim's cells; the verdict on one line (a reader's tools read the table's rows)
 #let claim-cells(c) = if c == none { ([--], [--], [--]) } else {
-  ([#c.seeds_agreeing of #c.seeds], [#span(c.fraction_low, c.fraction_high)], [*#c.verdict*])
+  ([#c.seeds_agreeing of #c.seeds], [#span(c.fraction_low, c.fraction_high)],
+   [*#c.verdict.replace(" ", "\u{a0}")*])
 }
 #if CP == none {
   table(

@@ -35,9 +35,12 @@ def prose(text: str) -> str:
 def paper_claims() -> dict[str, tuple[int, int, str]]:
     """The paper's claim table, id -> (seeds agreeing, seeds, verdict), from its text."""
     pages = PdfReader(ROOT / "paper" / "replication.pdf").pages
-    text = "\n".join(page.extract_text() for page in pages)
-    # a row: the claim, its method and fault, "k of n" seeds, the interval, the verdict
-    rows = re.findall(rf"^(C\d) .*?(\d+) of (\d+) .*?{VERDICT}$", text, flags=re.M)
+    text = "\n".join(page.extract_text() for page in pages).replace("\xa0", " ")
+    # a row: the claim, its method and fault, "k of n" seeds, the interval (the committed
+    # run's paper has none), the verdict: this case's; a compared case's columns may follow
+    interval = r"(?:(?:\d+ % to \d+ %|\d+ %|--) )?"
+    rows = re.findall(rf"^(C\d) .*?(\d+) of (\d+) {interval}{VERDICT}(?: |$)", text,
+                      flags=re.M)
     return {c: (int(k), int(n), v) for c, k, n, v in rows}
 
 
