@@ -652,7 +652,9 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
   ] else if meets and v == "reproduced" [the claim is reproduced on #k.label.] else if meets and v == "not reproduced" [
     on #k.label the claim fails on the learning: a policy that learned what the search finds would meet it.
   ] else if not meets and not feasible [
-    the claim holds on #k.label for any policy, which does not test standard ARS.
+    on #k.label every policy with the paper's actions misses the envelope, so this claim does
+    not test the method#if v != "reproduced" [; its statements, about particular buses and
+    windows, can still fail, as here].
   ] else if not meets and v == "reproduced" [the claim is reproduced on #k.label, and it tests the method.] else if not meets and v == "not reproduced" [
     the method meets on #k.label what the paper says it misses.
   ] else [more seeds would decide it.]

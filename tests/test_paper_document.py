@@ -150,6 +150,8 @@ def test_the_paper_of_one_case(tmp_path):
     assert "no policy with the paper's actions can meet it, so the claim cannot hold" in text
     assert "this claim is decided by the model, not by the learning" in text
     assert "every policy misses it, so a miss says nothing" in text
+    assert ("every policy with the paper's actions misses the envelope, so this claim does not "
+            "test the method.") in text  # C1, reproduced
 
 
 def test_the_paper_of_two_cases(tmp_path):
