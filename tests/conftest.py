@@ -15,23 +15,6 @@ from safeshed.config import Config, config_from_sections, read_config
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _compare_ready() -> bool:
-    """Whether the default configuration's compared case (paper_compare) has its files."""
-    from safeshed.config import load_config
-    from safeshed.paper import COMPARE_DATA
-
-    compare = load_config([ROOT / "config" / "config.yaml"]).get("paper_compare")
-    return not compare or all((ROOT / compare["data_dir"] / name).is_file()
-                              for name in COMPARE_DATA.values())
-
-
-# The default run's paper reads the GridPACK case's committed data (config paper_compare);
-# until that case's run has been committed, a workflow test of the whole default DAG turns
-# the comparison off (its error when missing: tests/test_workflow.py).
-COMPARE_READY = _compare_ready()
-NO_COMPARE = [] if COMPARE_READY else ["--config", "paper_compare="]
-
-
 def run_cli(*args: str | Path, cwd: Path = ROOT) -> subprocess.CompletedProcess:
     """``python -m safeshed.cli ARGS`` in ``cwd``, its output captured as text."""
     return subprocess.run([sys.executable, "-m", "safeshed.cli", *map(str, args)],

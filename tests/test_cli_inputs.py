@@ -14,7 +14,7 @@ import pytest
 from safeshed.cli.main import main
 from safeshed.npzfile import save_npz
 
-from conftest import NO_COMPARE, ROOT, one_line_error
+from conftest import ROOT, one_line_error
 from conftest import run_cli as run
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "1", "--dry-run"]
@@ -145,7 +145,7 @@ def test_yaml_1_2_numbers_are_numbers(tmp_path):
                                                "reward: {unstable_reward: -1.0e300}\n")
     result = export(tmp_path, numbers)
     assert result.returncode == 0, result.stderr
-    result = snakemake("--configfile", str(numbers), *NO_COMPARE)
+    result = snakemake("--configfile", str(numbers))
     assert result.returncode == 0, result.output
 
 

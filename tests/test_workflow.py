@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from conftest import COMPARE_READY, NO_COMPARE, ROOT
+from conftest import ROOT
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
@@ -23,26 +23,28 @@ GRIDPACK_DYNAMICS = all((ROOT / "config" / "case" / "gridpack39" / name).is_file
         not GRIDPACK_DYNAMICS, reason="config/case/gridpack39 lacks its dynamic tables")),
 ])
 def test_dry_run(extra):
-    result = subprocess.run([*SNAKEMAKE, "--cores", "2", "-n", "--quiet", *extra,
-                             *(NO_COMPARE if not extra else [])],
+    result = subprocess.run([*SNAKEMAKE, "--cores", "2", "-n", "--quiet", *extra],
                             capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, result.stderr
 
 
-@pytest.mark.skipif(COMPARE_READY, reason="the compared case's data are committed")
-def test_a_missing_compare_case_names_the_key_and_the_command():
-    """The default paper reads the GridPACK case's data folder (paper_compare); while it is
-    missing, the paper (and so the whole DAG) stops with the key and the command that
-    builds it; a target that does not need the paper still resolves."""
-    result = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "--quiet"], capture_output=True,
-                            text=True, cwd=ROOT)
+def test_a_missing_compare_case_names_the_key_and_the_command(tmp_path):
+    """A paper that reads a second case's data folder (paper_compare) stops, while that
+    folder lacks the files, with the key and the command that builds them; a target that
+    does not need the paper still resolves."""
+    compare = tmp_path / "compare.yaml"
+    compare.write_text("paper_compare: {name: GridPACK case, data_dir: paper/data/no_such_case,"
+                       " configfile: config/gridpack.yaml}\n")
+    result = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "--quiet", "--configfile",
+                             str(compare)], capture_output=True, text=True, cwd=ROOT)
     output = result.stdout + result.stderr
     assert result.returncode != 0
-    assert ("InputError: field 'paper_compare.data_dir', value 'paper/data/gridpack': holds no "
-            "summary.json") in output
+    assert ("InputError: field 'paper_compare.data_dir', value 'paper/data/no_such_case': "
+            "holds no summary.json") in output
     assert "(snakemake --cores 2 --configfile config/gridpack.yaml)" in output
     result = subprocess.run([*SNAKEMAKE, "figures/fig1_envelope.pdf", "--cores", "1", "-n",
-                             "--quiet"], capture_output=True, text=True, cwd=ROOT)
+                             "--quiet", "--configfile", str(compare)],
+                            capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, result.stderr
 
 
@@ -70,8 +72,7 @@ def test_inconsistent_method_and_seed_choices_are_named(tmp_path, override, fiel
 
 
 def test_documented_rule_graph_is_current():
-    result = subprocess.run([*SNAKEMAKE, "--rulegraph", "mermaid-js", *NO_COMPARE],
-                            capture_output=True,
+    result = subprocess.run([*SNAKEMAKE, "--rulegraph", "mermaid-js"], capture_output=True,
                             text=True, cwd=ROOT, check=True)
     doc = (ROOT / "docs" / "outputs.md").read_text()
     block = doc.split("```mermaid\n", 1)[1].split("```", 1)[0]
@@ -98,8 +99,8 @@ def test_each_method_is_trained_and_evaluated_with_its_own_seeds(tmp_path):
     override.write_text(f"results_dir: {tmp_path}/results\nlogs_dir: {tmp_path}/logs\n"
                         "seeds: [0, 1]\nmethods:\n  sars_dual: {seeds: [0]}\n"
                         "  sars_feasible: {seeds: [0, 3]}\n  sars_step005: {seeds: [2, 0]}\n")
-    result = subprocess.run([*SNAKEMAKE, "--cores", "2", "-n", "--configfile", str(override),
-                             *NO_COMPARE], capture_output=True, text=True, cwd=ROOT)
+    result = subprocess.run([*SNAKEMAKE, "--cores", "2", "-n", "--configfile", str(override)],
+                            capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     jobs: dict[str, set] = {}
     feasibility_inputs = set()
