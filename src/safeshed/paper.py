@@ -106,15 +106,14 @@ def pair_study(single_csv: Path, pairs_csv: Path) -> dict:
 
     single = pd.read_csv(single_csv)
     pairs = pd.read_csv(pairs_csv)
-    run = (pairs[["variant_a", "variant_b"]].drop_duplicates() if not pairs.empty
-           else pairs.iloc[0:0])
+    run = pairs[["variant_a", "variant_b"]].drop_duplicates()
     defaults = {(r.bus, r.duration_s): r for _, r in single[single.variant == "default"].iterrows()}
     interactions: dict[str, list | None] = {}
     for column in INTERACTION_COLUMNS:
         if column not in single or not (pairs.empty or column in pairs):
             interactions[column] = None
             continue
-        found = pairs.iloc[0:0] if pairs.empty else interacting_pairs(pairs, single, column)
+        found = interacting_pairs(pairs, single, column)  # empty pairs: no rows
         interactions[column] = [
             {"variant_a": r.variant_a, "variant_b": r.variant_b, "bus": int(r.bus),
              "duration_s": float(r.duration_s), "value": _cell(r[column]),
