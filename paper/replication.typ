@@ -60,6 +60,8 @@
 #let method-seeds(m) = S.training.filter(r => r.method == m)
 #let rule-of(m) = C.methods.at(m).at("lambda_rule", default: "heuristic")
 #let safe-methods = C.trained_methods.filter(m => C.methods.at(m).at("safe", default: false))
+// a method's upper bound of lambda: its own entry's over the ars section's
+#let lambda-max(m) = C.methods.at(m).at("lambda_max", default: C.ars.lambda_max)
 
 #set document(title: "Safe reinforcement learning for emergency load shedding of power systems: a replication",
               date: none)
@@ -483,20 +485,33 @@ failed.
   space found a schedule that meets the envelope. A variant without a marker failed to
   simulate.])
 
-#let reachable = sens.filter(r => int(r.bus) == first-bus and (
-  (value(r.max_shed_margin_pu) != none and value(r.max_shed_margin_pu) >= 0) or
-  (has-search and is-yes(r.feasible))))
+// Reachable under a row: the most shedding allowed meets the envelope, or the search finds a
+// schedule that does.
+#let reaches(r) = (value(r.max_shed_margin_pu) != none and value(r.max_shed_margin_pu) >= 0) or (has-search and is-yes(r.feasible))
+#let first-default = sens.find(r => int(r.bus) == first-bus and r.variant == "default")
+#let first-variants = sens.filter(r => int(r.bus) == first-bus and r.variant != "default")
+#let reachable = first-variants.filter(reaches)
+#let c2 = S.claims.find(c => c.id == "C2")
+#let c2-bus = if c2 == none { first-bus } else { c2.bus }
 *Does a modelling choice make the bus-#first-bus envelope reachable?* Rule: a variant does
 when, on the evaluation fault at bus #first-bus, the #name("max_shed") meets the envelope
 (margin at or above zero) or the search finds a schedule that does.
-#if reachable.len() == 0 [
-  No variant of the #variant-names.len() tried does, one at a time: in every one the
-  bus-#first-bus envelope stays out of reach of the paper's actions, so the failure of claim
-  C2 there is not a matter of learning.
+#if first-default == none [The default was not run on this fault.] else if reaches(first-default) [
+  By default it is reachable.
+  #let lost = first-variants.filter(r => not reaches(r))
+  #if lost.len() == 0 [So it stays under each of the #plural(first-variants.len(), "other variant"), one at a time.] else [
+    #list-of(lost.map(r => raw(r.variant))) #if lost.len() == 1 [takes] else [take] it away, one at a time.]
+] else if reachable.len() == 0 [
+  By default it is not, and no other variant of the #first-variants.len() tried makes it
+  reachable, one at a time: under every choice alone, the bus-#first-bus envelope stays out
+  of reach of the schedules the search tries#if c2 != none [, so C2's verdict there
+  (#c2.verdict) says little about learning].
 ] else [
-  #list-of(reachable.map(r => raw(r.variant))) #if reachable.len() == 1 [does] else [do]:
-  under #if reachable.len() == 1 [it] else [them] some policy with the paper's actions can
-  meet the bus-#first-bus envelope, and C2 could hold.
+  By default it is not;
+  #list-of(reachable.map(r => raw(r.variant))) #if reachable.len() == 1 [makes] else [make]
+  it reachable: under #if reachable.len() == 1 [it] else [them] some policy with the paper's
+  actions can meet the bus-#first-bus envelope, and C2 (#if c2 != none [here #c2.verdict]
+  else [not judged]) would test the learning.
 ]
 
 == Pairs of modelling choices <pairs>
@@ -509,7 +524,11 @@ alone it is the default's (`safeshed.eval.sensitivity.interacting_pairs`). The v
 the search's (feasible) and the #name("max_shed")'s (meets the envelope).
 
 // The evaluation fault's row of a case's feasibility table.
-#let eval-feas(k, bus) = k.feas.find(r => int(r.bus) == bus and r.fault_set != "training")
+#let eval-feas(k, bus) = {
+  let fault = eval-faults.find(f => f.bus == bus)
+  k.feas.find(r => int(r.bus) == bus and r.fault_set.contains("evaluation") and (
+    fault == none or calc.abs(float(r.duration_s) - fault.duration_s) < 1e-9))
+}
 // The one-at-a-time variants that change a fault's yes/no `column` from the default's;
 // none when the table lacks it (no search).
 #let alone-changes(k, bus, column) = {
@@ -551,8 +570,6 @@ the search's (feasible) and the #name("max_shed")'s (meets the envelope).
   }))).flatten(),
 )
 
-#let c2 = S.claims.find(c => c.id == "C2")
-#let c2-bus = if c2 == none { first-bus } else { c2.bus }
 *What the pairs mean for C2.*
 #for k in cases [
   #let f = eval-feas(k, c2-bus)
@@ -563,10 +580,11 @@ the search's (feasible) and the #name("max_shed")'s (meets the envelope).
   #if f == none [
     On #k.label, the search did not run on the bus-#c2-bus evaluation fault.
   ] else if not is-yes(f.feasible) [
-    On #k.label, no allowed shedding found meets the bus-#c2-bus envelope.
+    On #k.label, the search finds no schedule that meets the bus-#c2-bus envelope.
     #if together == none [The pairs were not searched, so whether two choices together make it reachable is open.] else if to-yes(together).len() == 0 and to-yes(singles).len() == 0 [
-      Neither one choice nor any pair of them makes it reachable: C2 cannot hold there
-      under any modelling choice we tried, and its verdict says nothing about learning.
+      Neither one choice nor any pair of them makes it reachable: under every modelling
+      choice we tried, C2's fault stays out of reach of the schedules searched, and its
+      verdict says little about learning.
     ] else if to-yes(together).len() == 0 [
       No pair makes it reachable that its choices alone do not:
       only #list-of(to-yes(singles).map(r => raw(r.variant))) #if to-yes(singles).len() == 1 [does] else [do], one at a time.
@@ -576,7 +594,8 @@ the search's (feasible) and the #name("max_shed")'s (meets the envelope).
       could hold, so the two choices together decide whether C2 tests the learning.
     ]
   ] else [
-    On #k.label, some allowed shedding meets the bus-#c2-bus envelope, so C2 tests the learning.
+    On #k.label, some allowed shedding (the least found: #num(f.least_shed_mw, digits: 1) MW)
+    meets the bus-#c2-bus envelope, so C2 tests the learning.
     #if together != none and to-no(together).len() > 0 [
       #list-of(to-no(together).map(pair-name)) #if to-no(together).len() == 1 [takes] else [take] that
       away though neither choice alone does: the test rests on those choices.
@@ -599,37 +618,39 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
   let feasible = f != none and is-yes(f.feasible)
   let singles = alone-changes(k, claim.bus, "feasible")
   let together = pair-changes(k, claim.bus, "feasible")
-  [*On #k.label:* *#v*, #claim.seeds_agreeing of #claim.seeds seeds agree
-   (#span(claim.fraction_low, claim.fraction_high)).]
+  // the method's runs on the claim's fault over seeds, and those that meet the whole envelope
+  let stat = k.S.seed_statistics.find(r => r.controller == claim.method and r.bus == claim.bus)
+  let met-runs = if stat == none { 0 } else { int(stat.envelope_met_runs) }
+  let reached = feasible or met-runs > 0
+  // the statements that fail in most seeds: what decides a verdict other than reproduced
+  let failing = claim.statements.filter(st => 2 * st.seeds_agreeing < claim.seeds)
+  [*On #k.label:* *#v*, #claim.seeds_agreeing of #claim.seeds seeds agree (#pct(k.S.confidence)
+   Clopper-Pearson interval of the agreeing fraction: #span(claim.fraction_low, claim.fraction_high))#if stat != none [;
+   #name(claim.method) meets the whole envelope in #met-runs of its #plural(int(stat.runs), "run")].]
   [ ]
-  if f == none [The search did not run on this fault.] else if meets {
-    if not feasible [
-      The search finds no allowed shedding that meets the envelope on this fault (best
-      min $f$ #num(f.best_min_f)): no policy with the paper's actions can meet it, so the
-      claim cannot hold on this case for any policy.
-    ] else if v == "reproduced" [
-      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW),
-      and the policy learned to.
-    ] else if v == "not reproduced" [
-      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW),
-      so the policy failed to learn what is reachable.
-    ] else [
-      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW);
-      the seeds do not decide whether the policy learns it.
-    ]
-  } else {
-    if not feasible [
-      The search finds no allowed shedding that meets the envelope on this fault: every
-      policy misses it, so a miss says nothing about the method's learning.
-    ] else if v == "reproduced" [
-      Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW),
-      so the miss is the method's own.
-    ] else if v == "not reproduced" [
-      Some allowed shedding meets it, and the method's runs do not miss it as the paper says.
-    ] else [
-      Some allowed shedding meets it; the seeds do not decide whether the method misses it.
-    ]
-  }
+  if v != "reproduced" and failing.len() > 0 [
+    #if failing.len() == 1 [The statement that fails] else [The statements that fail] in most seeds:
+    #list-of(failing.map(st => [#if st.bus == none [the whole envelope] else [bus #st.bus, #st.window]
+      (the paper: #if st.paper_met [met] else [missed]\; agreeing in #st.seeds_agreeing of #claim.seeds seeds)])).
+  ]
+  [ ]
+  if f == none [The search did not run on this fault.] else if not feasible [
+    The search finds no schedule that meets the envelope on this fault (best min $f$
+    #num(f.best_min_f))#if met-runs > 0 [, yet #met-runs of the method's runs #if met-runs == 1 [meets] else [meet] it: the
+    search misses schedules a policy finds, and the envelope is within reach] else [: it is
+    likely out of reach of the paper's actions#if meets [, and the claim with it] else [, so
+    a miss says little about the method's learning]].
+  ] else [
+    Some allowed shedding meets it (the least found: #num(f.least_shed_mw, digits: 1) MW)#if meets {
+      if v == "reproduced" [, and the policy learned to.] else if v == "not reproduced" [, so
+      the policy failed to learn what is reachable.] else [; the seeds do not decide whether
+      the policy learns it.]
+    } else {
+      if v == "reproduced" [, so the miss is the method's own.] else if v == "not reproduced" [;
+      the method's runs do not miss the envelope as the paper says they do.] else [; the seeds
+      do not decide whether the method misses it as the paper says.]
+    }
+  ]
   [ ]
   if singles == none [The sensitivity study did not search this fault.] else if singles.len() == 0 [
     No modelling choice alone changes its feasibility.
@@ -647,16 +668,17 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
   [ ]
   let movers = (if singles == none { () } else { singles.map(r => raw(r.variant)) }) + (if together == none { () } else { together.map(pair-name) })
   [_To conclude:_ ]
-  if f == none [the verdict stands alone.] else if meets and not feasible [
-    on #k.label this claim is decided by the model, not by the learning#if movers.len() > 0 [; under #list-of(movers) it would test the learning].
-  ] else if meets and v == "reproduced" [the claim is reproduced on #k.label.] else if meets and v == "not reproduced" [
-    on #k.label the claim fails on the learning: a policy that learned what the search finds would meet it.
-  ] else if not meets and not feasible [
-    on #k.label every policy with the paper's actions misses the envelope, so this claim does
-    not test the method#if v != "reproduced" [; its statements, about particular buses and
-    windows, can still fail, as here].
-  ] else if not meets and v == "reproduced" [the claim is reproduced on #k.label, and it tests the method.] else if not meets and v == "not reproduced" [
-    the method meets on #k.label what the paper says it misses.
+  if f == none [the verdict stands alone.] else if meets and not reached [
+    on #k.label this claim is decided by the model rather than by the learning#if movers.len() > 0 [; under #list-of(movers) it would test the learning].
+  ] else if not meets and not reached [
+    on #k.label no schedule tried meets the envelope, so this claim hardly tests the
+    method#if v == "not reproduced" [; its statements, about particular buses and windows,
+    can still fail, as here] else if v == "inconclusive" [; the seeds do not decide its
+    statements].
+  ] else if v == "reproduced" [the claim is reproduced on #k.label, and it tests the method.] else if meets and v == "not reproduced" [
+    on #k.label the claim fails on the learning: the envelope is within reach, and the method does not reach it in most seeds.
+  ] else if v == "not reproduced" [
+    on #k.label the method meets, in most seeds, some of what the paper says it misses.
   ] else [more seeds would decide it.]
 }
 
@@ -669,15 +691,20 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
 
 #for m in safe-methods [
   #let runs = method-seeds(m)
-  #let pinned = runs.filter(r => r.final_lambda >= C.ars.lambda_max)
+  #let pinned = runs.filter(r => r.final_lambda >= lambda-max(m))
+  #let only-feasible = C.methods.at(m).at("tasks", default: none) == "feasible"
   *#name(m)* (#if rule-of(m) == "heuristic" [heuristic rule] else [dual rule, $eta$ = #C.ars.lambda_step]).
   In #pinned.len() of its #plural(runs.len(), "training"), $lambda$ ended at its upper bound
-  #C.ars.lambda_max#if pinned.len() > 0 [, with #span(calc.min(..pinned.map(r => r.final_violation_fraction)), calc.max(..pinned.map(r => r.final_violation_fraction))) of the last iteration's rollouts violating safety].
+  #lambda-max(m)#if pinned.len() > 0 [, with #span(calc.min(..pinned.map(r => r.final_violation_fraction)), calc.max(..pinned.map(r => r.final_violation_fraction))) of the last iteration's rollouts violating safety].
   #if pinned.len() > 0 {
     if rule-of(m) == "heuristic" [
-      While some training task cannot be made safe, every iteration has a violation, the
-      heuristic rule doubles $lambda$ each time, and the safety term outweighs the rest of
-      the reward.
+      The heuristic rule doubles $lambda$ after each iteration with a violating rollout, and
+      the safety term then outweighs the rest of the reward.
+      #if not only-feasible and training-ok.len() < training-feas.len() [While some training
+      task cannot be made safe (the search makes #training-ok.len() of
+      #training-feas.len() safe), every iteration has one.] else [Every task it trains on can
+      be made safe by the search, so the violations that hold $lambda$ there are those of its
+      candidates, not of the tasks.]
     ] else [
       While the mean safety value of an iteration stays negative, the dual rule raises
       $lambda$ by $eta$ times its magnitude each iteration until the bound.
@@ -712,18 +739,25 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
 ] else [
   Variants of the method, each with its seed statistics on the evaluation faults:
   #table(
-    columns: (auto, 1fr, auto, auto, auto, auto),
+    columns: (auto, 1fr, auto, auto, auto, auto, auto),
     stroke: 0.4pt,
-    [*method*], [*what it changes*], [*fault bus*], [*runs meeting the envelope*], [*shed (MW), mean*], [*final $lambda$*],
+    [*method*], [*what it changes*], [*fault bus*], [*runs meeting the envelope*], [*its safe claim (seeds agreeing, verdict)*], [*shed (MW), mean*], [*final $lambda$*],
     ..variants.map(m => {
       let entry = C.methods.at(m)
       let what = ()
       if entry.at("tasks", default: none) == "feasible" { what.push("trained only on the training tasks the search finds feasible") }
       if "environment" in entry { what.push("environment: " + entry.environment.pairs().map(((k, v)) => k + " = " + str(v)).join(", ")) }
       let lambdas = method-seeds(m).map(r => r.final_lambda)
-      S.seed_statistics.filter(r => r.controller == m).map(r => ([#name(m)], [#what.join("; ")], [#r.bus],
-        [#r.envelope_met_runs of #r.runs (#span(r.fraction_low, r.fraction_high))], [#num(r.shed_mw_mean, digits: 1)],
-        [#if lambdas.len() > 0 [#span(calc.min(..lambdas), calc.max(..lambdas), f: x => num(x, digits: 3))] else [--]]))
+      // the claims of the safe method judged on this variant's runs (summary: methods)
+      let judged = S.at("methods", default: (:)).at(m, default: (:)).at("safe_claims", default: none)
+      S.seed_statistics.filter(r => r.controller == m).map(r => {
+        let own = if judged == none { none } else { judged.find(x => x.bus == r.bus) }
+        ([#name(m)], [#what.join("; ")], [#r.bus],
+        [#r.envelope_met_runs of #r.runs (#span(r.fraction_low, r.fraction_high))],
+        [#if own == none [--] else [#own.id: #own.seeds_agreeing of #own.seeds, #own.verdict]],
+        [#num(r.shed_mw_mean, digits: 1)],
+        [#if lambdas.len() > 0 [#span(calc.min(..lambdas), calc.max(..lambdas), f: x => num(x, digits: 3))] else [--]])
+      })
     }).flatten().flatten(),
   )
 ]
@@ -731,12 +765,19 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
 = Conclusion
 
 #let most-first = on-eval(S.baselines.max_shed, first-bus, eval-faults.at(0).duration_s)
-#let pinned-all = S.training.filter(r => safe-methods.contains(r.method) and r.final_lambda >= C.ars.lambda_max)
+#let pinned-all = S.training.filter(r => safe-methods.contains(r.method) and r.final_lambda >= lambda-max(r.method))
 #let safe-first = S.seed_statistics.find(r => r.controller == safe and r.bus == first-bus)
 Our verdicts: #verdicts. On the fault at bus #first-bus, the #name("max_shed")
 #if most-first.envelope_met [meets] else [misses] the envelope (margin
-#num(margin(most-first), digits: 4) pu), and
-#if reachable.len() == 0 [no modelling variant we tried makes it reachable] else [#list-of(reachable.map(r => raw(r.variant))) #if reachable.len() == 1 [makes] else [make] it reachable].
+#num(margin(most-first), digits: 4) pu).
+#for k in cases [
+  #let f = eval-feas(k, c2-bus)
+  #let c2k = k.S.claims.find(x => x.id == "C2")
+  #let flips(rows) = if rows == none { () } else { rows.filter(r => is-yes(r.at("value", default: r.at("feasible", default: none))) != (f != none and is-yes(f.feasible))) }
+  #let singles = flips(alone-changes(k, c2-bus, "feasible"))
+  #let together = pair-changes(k, c2-bus, "feasible")
+  On #k.label, the search #if f == none [did not run on the bus-#c2-bus fault] else if is-yes(f.feasible) [finds a schedule that meets the bus-#c2-bus envelope] else [finds no schedule that meets the bus-#c2-bus envelope]#if singles.len() > 0 [, #list-of(singles.map(r => raw(r.variant))) alone #if singles.len() == 1 [changes] else [change] that] else [, no choice alone changes that]#if together == none [, pairs were not searched] else if together.len() > 0 [, #list-of(together.map(pair-name)) #if together.len() == 1 [changes] else [change] it together though neither alone does] else [, no pair changes it that its choices alone do not]#if c2k != none [; C2 is #c2k.verdict there (#c2k.seeds_agreeing of #c2k.seeds)].
+]
 Of the #plural(training-feas.len(), "training task"), the search makes #training-ok.len() safe;
 in #pinned-all.len() of the #plural(S.training.filter(r => safe-methods.contains(r.method)).len(), "safe training"),
 $lambda$ ends at its upper bound#if safe-first != none [, and #name(safe) sheds

@@ -220,7 +220,14 @@ def test_a_study_without_pairs_or_search_passes_what_it_has(tmp_path):
     empty = tmp_path / "pairs.csv"
     empty.write_text("variant_a,variant_b,variant\n")
     doc = paper_inputs({}, {}, {}, _citation(tmp_path), {"this": (single, empty)})
+    # no pair run: not known, which the paper must not print as "no pair changes it"
     assert doc["pairs"]["this"] == {"pairs_run": 0, "interactions": {
+        "feasible": None, "max_shed_envelope_met": None}}
+    ran = tmp_path / "ran.csv"
+    ran.write_text("variant_a,variant_b,variant,bus,duration_s,max_shed_envelope_met\n"
+                   "a,b,a+b,4,0.15,no\n")
+    doc = paper_inputs({}, {}, {}, _citation(tmp_path), {"this": (single, ran)})
+    assert doc["pairs"]["this"] == {"pairs_run": 1, "interactions": {
         "feasible": None, "max_shed_envelope_met": []}}
 
 

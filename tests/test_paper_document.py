@@ -24,9 +24,10 @@ CLAIMS = (("C1", "standard", 4, False), ("C2", "safe", 4, True), ("C3", "standar
           ("C4", "safe", 7, True))
 
 
-def summary(agree: dict[str, int], seeds: int = 5) -> dict:
-    """A summary.json: each claim's agreeing seeds of ``seeds``, the rest of each field
-    made up."""
+def summary(agree: dict[str, int], met: dict[int, int], seeds: int = 5) -> dict:
+    """A summary.json: each claim's agreeing seeds of ``seeds``, each method's runs meeting
+    the envelope on each evaluation fault (by bus; the configuration's faults, 0.15 s), the
+    rest of each field made up."""
     def claim(cid, role, bus, meets):
         n = agree[cid]
         verdict = ("reproduced" if n > seeds / 2 + 1 else "not reproduced" if n < seeds / 2 - 1
@@ -44,12 +45,12 @@ def summary(agree: dict[str, int], seeds: int = 5) -> dict:
                                 "shed_mw": 100.0}}
 
     def baseline(met):
-        return [{"bus": bus, "duration_s": 0.15 if bus == 4 else 0.1, "envelope_met": met,
+        return [{"bus": bus, "duration_s": 0.15, "envelope_met": met,
                  "min_v_after_clearing_pu": 0.7, "f_min": -1.0, "shed_mw": 400.0}
                 for bus in (4, 7)]
 
-    stats = [{"controller": c, "bus": bus, "duration_s": 0.15 if bus == 4 else 0.1,
-              "envelope_met_runs": 1, "runs": seeds, "fraction_low": 0.0, "fraction_high": 0.6,
+    stats = [{"controller": c, "bus": bus, "duration_s": 0.15, "envelope_met_runs": met[bus],
+              "runs": seeds, "fraction_low": 0.0, "fraction_high": 0.6,
               "shed_mw_mean": 200.0, "shed_mw_low": 150.0, "shed_mw_high": 250.0}
              for c in ("ars", "sars") for bus in (4, 7)]
     return {"roles": {"standard": "ars", "safe": "sars"}, "confidence": 0.95, "figure_seed": 0,
@@ -67,8 +68,8 @@ def summary(agree: dict[str, int], seeds: int = 5) -> dict:
 
 def feasibility(bus4: str, bus7: str) -> str:
     return ("bus,duration_s,fault_set,feasible,least_shed_mw,best_min_f\n"
-            f"4,0.15,both,{bus4},{'300' if bus4 == 'yes' else ''},-0.5\n"
-            f"7,0.1,evaluation,{bus7},{'250' if bus7 == 'yes' else ''},-0.2\n")
+            f"4,0.15,\"training, evaluation\",{bus4},{'300' if bus4 == 'yes' else ''},-0.5\n"
+            f"7,0.15,evaluation,{bus7},{'250' if bus7 == 'yes' else ''},-0.2\n")
 
 
 def sensitivity(bus4: str = "no", bus4_under_share: str = "no") -> str:
@@ -79,18 +80,18 @@ def sensitivity(bus4: str = "no", bus4_under_share: str = "no") -> str:
     for variant, feasible4 in (("default", bus4), ("swing_torque", bus4), ("static_zp", bus4),
                                ("motor_share_0.172", bus4_under_share)):
         rows += [f"{variant},what {variant} changes,4,0.15,-0.2,0.3,no,-0.1,no,{feasible4},",
-                 f"{variant},what {variant} changes,7,0.1,-0.1,0.3,no,-0.05,no,yes,250"]
+                 f"{variant},what {variant} changes,7,0.15,-0.1,0.3,no,-0.05,no,yes,250"]
     return "\n".join(rows) + "\n"
 
 
 PAIRS = ("variant_a,variant_b,variant,bus,duration_s,max_shed_envelope_met,feasible\n"
          "swing_torque,static_zp,swing_torque+static_zp,4,0.15,no,yes\n"
-         "swing_torque,static_zp,swing_torque+static_zp,7,0.1,yes,yes\n")
+         "swing_torque,static_zp,swing_torque+static_zp,7,0.15,yes,yes\n")
 
 
-def write_case(folder: Path, agree: dict, feas: str, sens: str, pairs: str) -> None:
+def write_case(folder: Path, agree: dict, met: dict, feas: str, sens: str, pairs: str) -> None:
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / PAPER_DATA["summary"]).write_text(json.dumps(summary(agree)))
+    (folder / PAPER_DATA["summary"]).write_text(json.dumps(summary(agree, met)))
     (folder / PAPER_DATA["feasibility"]).write_text(feas)
     (folder / PAPER_DATA["sensitivity"]).write_text(sens)
     (folder / PAPER_DATA["sensitivity_pairs"]).write_text(pairs)
@@ -113,9 +114,9 @@ def paper_text(tmp_path: Path, compare: bool) -> str:
         figure.savefig(figures / f"{name}.pdf")
     plt.close(figure)
     data = tmp_path / "paper" / "data"
-    # this case: bus 4 out of reach but under a pair; the other: reachable, C2 not learned
-    write_case(data, {"C1": 5, "C2": 0, "C3": 5, "C4": 3}, feasibility("no", "yes"),
-               sensitivity(), PAIRS)
+    # this case: bus 4 out of reach, by the search and by every run, but under a pair
+    write_case(data, {"C1": 5, "C2": 0, "C3": 5, "C4": 3}, {4: 0, 7: 1},
+               feasibility("no", "yes"), sensitivity(), PAIRS)
     (data / PAPER_DATA["stability"]).write_text(
         "bus,motors,cct_s\n4,yes,0.3\n4,no,0.4\n7,yes,0.3\n7,no,0.4\n")
     (data / PAPER_DATA["powerflow"]).write_text("bus,v_pu\n4,0.98\n7,0.99\n")
@@ -125,8 +126,9 @@ def paper_text(tmp_path: Path, compare: bool) -> str:
     pairs = {"this": (data / "sensitivity.csv", data / "sensitivity_pairs.csv")}
     if compare:
         other = data / "gridpack"
-        write_case(other, {"C1": 1, "C2": 0, "C3": 5, "C4": 5}, feasibility("yes", "yes"),
-                   sensitivity("yes", "no"), PAIRS)
+        # the other: bus 4 reachable, C2 not learned; bus 7 met by runs the search misses
+        write_case(other, {"C1": 1, "C2": 0, "C3": 5, "C4": 5}, {4: 1, 7: 1},
+                   feasibility("yes", "no"), sensitivity("yes", "no"), PAIRS)
         config["paper_compare"] = {"name": "GridPACK case", "data_dir": "paper/data/gridpack",
                                    "configfile": "config/gridpack.yaml"}
         pairs["compare"] = (other / "sensitivity.csv", other / "sensitivity_pairs.csv")
@@ -147,11 +149,18 @@ def test_the_paper_of_one_case(tmp_path):
     assert "On this case, 1 pair of choices was run" in text
     # bus 4 out of reach alone and under every single choice, reachable under the pair
     assert "swing_torque + static_zp makes it reachable though neither choice alone does" in text
-    assert "no policy with the paper's actions can meet it, so the claim cannot hold" in text
-    assert "this claim is decided by the model, not by the learning" in text
-    assert "every policy misses it, so a miss says nothing" in text
-    assert ("every policy with the paper's actions misses the envelope, so this claim does not "
-            "test the method.") in text  # C1, reproduced
+    assert "95 % Clopper-Pearson interval of the agreeing fraction: 70 % to 100 %" in text
+    # C2: the search and every run miss bus 4
+    assert "it is likely out of reach of the paper's actions, and the claim with it" in text
+    assert "this claim is decided by the model rather than by the learning" in text
+    # C1, reproduced: a miss where nothing tried meets the envelope
+    assert "so a miss says little about the method's learning" in text
+    assert "no schedule tried meets the envelope, so this claim hardly tests the method." in text
+    assert ("By default it is not, and no other variant of the 3 tried makes it reachable, one "
+            "at a time") in text
+    assert ("On this case, the search finds no schedule that meets the bus-4 envelope, no "
+            "choice alone changes that, swing_torque + static_zp changes it together though "
+            "neither alone does; C2 is not reproduced there (0 of 5).") in text
 
 
 def test_the_paper_of_two_cases(tmp_path):
@@ -160,15 +169,25 @@ def test_the_paper_of_two_cases(tmp_path):
     assert ("C4: inconclusive; on the GridPACK case, C1: not reproduced, C2: not reproduced, "
             "C3: reproduced, C4: reproduced") in text
     assert "On the GridPACK case, 1 pair of choices was run" in text
-    assert ("On the GridPACK case, some allowed shedding meets the bus-4 envelope, so C2 tests "
-            "the learning") in text
+    assert ("On the GridPACK case, some allowed shedding (the least found: 300 MW) meets the "
+            "bus-4 envelope, so C2 tests the learning") in text
     assert "so the policy failed to learn what is reachable" in text
+    # C3 and C4 there: the search finds nothing on bus 7, yet a run meets it
+    assert ("yet 1 of the method's runs meets it: the search misses schedules a policy finds"
+            in text)
     assert "on the GridPACK case the claim fails on the learning" in text
     # the GridPACK case's C1: standard ARS does not miss what the search can meet
-    assert "the method meets on the GridPACK case what the paper says it misses" in text
+    assert "the method's runs do not miss the envelope as the paper says they do" in text
+    assert ("on the GridPACK case the method meets, in most seeds, some of what the paper says "
+            "it misses") in text
+    assert ("The statement that fails in most seeds: the whole envelope (the paper: missed; "
+            "agreeing in 1 of 5 seeds)") in text
     # there the motor share alone takes the bus-4 fault's feasibility away; the pair keeps
     # it, which is no interaction
     assert "motor_share_0.172 (no) changes its feasibility alone" in text
     assert ("the GridPACK case 4 search: feasible yes none the GridPACK case 4 most shedding "
             "allowed: meets the envelope no none") in text
     assert "No pair of choices takes that away that its choices alone do not" in text
+    assert ("On the GridPACK case, the search finds a schedule that meets the bus-4 envelope, "
+            "motor_share_0.172 alone changes that, no pair changes it that its choices alone "
+            "do not; C2 is not reproduced there (0 of 5).") in text

@@ -99,7 +99,7 @@ def pair_study(single_csv: Path, pairs_csv: Path) -> dict:
     and, per yes/no verdict of ``INTERACTION_COLUMNS``, the rows of ``interacting_pairs``
     (the pairs that change it on a fault though neither choice alone does) with the
     default's value beside the pair's; null for a verdict the tables do not hold (no
-    search)."""
+    search) and for every verdict when no pair was run (not known, rather than none)."""
     import pandas as pd
 
     from safeshed.eval.sensitivity import interacting_pairs
@@ -110,10 +110,10 @@ def pair_study(single_csv: Path, pairs_csv: Path) -> dict:
     defaults = {(r.bus, r.duration_s): r for _, r in single[single.variant == "default"].iterrows()}
     interactions: dict[str, list | None] = {}
     for column in INTERACTION_COLUMNS:
-        if column not in single or not (pairs.empty or column in pairs):
+        if run.empty or column not in single or column not in pairs:
             interactions[column] = None
             continue
-        found = interacting_pairs(pairs, single, column)  # empty pairs: no rows
+        found = interacting_pairs(pairs, single, column)
         interactions[column] = [
             {"variant_a": r.variant_a, "variant_b": r.variant_b, "bus": int(r.bus),
              "duration_s": float(r.duration_s), "value": _cell(r[column]),
