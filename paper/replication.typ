@@ -468,15 +468,20 @@ failed.
   ..variant-names.map(v => ([#raw(v)], [#sens.find(r => r.variant == v).description])).flatten(),
 )
 
-#table(
-  columns: (auto, auto, auto, auto, auto, auto, auto),
-  stroke: 0.4pt,
-  [*variant*], [*fault bus*], [*no control: margin (pu)*], [*CCT (s)*],
-  [*#name("max_shed"): margin (pu)*], [*search: feasible*], [*least MW found*],
-  ..sens.map(r => ([#raw(r.variant)], [#r.bus], [#num(r.no_control_margin_pu, digits: 4)],
-    [#num(r.cct_s)#if is-yes(r.cct_at_least) [ or more]], [#num(r.max_shed_margin_pu, digits: 4)],
-    [#if has-search [#yes(r.feasible)] else [--]], [#if has-search [#num(r.least_shed_mw, digits: 1)] else [--]])).flatten(),
-)
+// A case's one-at-a-time table.
+#let sens-table(rows) = {
+  let searched = rows.len() > 0 and "feasible" in rows.at(0)
+  table(
+    columns: (auto, auto, auto, auto, auto, auto, auto),
+    stroke: 0.4pt,
+    [*variant*], [*fault bus*], [*no control: margin (pu)*], [*CCT (s)*],
+    [*#name("max_shed"): margin (pu)*], [*search: feasible*], [*least MW found*],
+    ..rows.map(r => ([#raw(r.variant)], [#r.bus], [#num(r.no_control_margin_pu, digits: 4)],
+      [#num(r.cct_s)#if is-yes(r.cct_at_least) [ or more]], [#num(r.max_shed_margin_pu, digits: 4)],
+      [#if searched [#yes(r.feasible)] else [--]], [#if searched [#num(r.least_shed_mw, digits: 1)] else [--]])).flatten(),
+  )
+}
+#sens-table(sens)
 
 #figure(image(fig("sensitivity"), width: 100%),
   caption: [Sensitivity of the evaluation faults to the modelling choices: per variant, the
@@ -484,6 +489,12 @@ failed.
   zero line is the envelope, at or above it: met), ringed where the search of the action
   space found a schedule that meets the envelope. A variant without a marker failed to
   simulate.])
+
+#if CP != none [
+  The variants of #cases.at(1).label (its own configuration's list, `docs/cases.md`), on its
+  own run:
+  #sens-table(cases.at(1).sens)
+]
 
 // Reachable under a row: the most shedding allowed meets the envelope, or the search finds a
 // schedule that does.

@@ -169,6 +169,8 @@ def test_the_paper_of_two_cases(tmp_path):
     assert ("C4: inconclusive; on the GridPACK case, C1: not reproduced, C2: not reproduced, "
             "C3: reproduced, C4: reproduced") in text
     assert "On the GridPACK case, 1 pair of choices was run" in text
+    assert ("The variants of the GridPACK case (its own configuration's list, docs/cases.md), "
+            "on its own run: variant fault bus") in text
     assert ("On the GridPACK case, some allowed shedding (the least found: 300 MW) meets the "
             "bus-4 envelope, so C2 tests the learning") in text
     assert "so the policy failed to learn what is reachable" in text
