@@ -784,10 +784,9 @@ Our verdicts: #verdicts. On the fault at bus #first-bus, the #name("max_shed")
 #for k in cases [
   #let f = eval-feas(k, c2-bus)
   #let c2k = k.S.claims.find(x => x.id == "C2")
-  #let flips(rows) = if rows == none { () } else { rows.filter(r => is-yes(r.at("value", default: r.at("feasible", default: none))) != (f != none and is-yes(f.feasible))) }
-  #let singles = flips(alone-changes(k, c2-bus, "feasible"))
+  #let singles = alone-changes(k, c2-bus, "feasible")
   #let together = pair-changes(k, c2-bus, "feasible")
-  On #k.label, the search #if f == none [did not run on the bus-#c2-bus fault] else if is-yes(f.feasible) [finds a schedule that meets the bus-#c2-bus envelope] else [finds no schedule that meets the bus-#c2-bus envelope]#if singles.len() > 0 [, #list-of(singles.map(r => raw(r.variant))) alone #if singles.len() == 1 [changes] else [change] that] else [, no choice alone changes that]#if together == none [, pairs were not searched] else if together.len() > 0 [, #list-of(together.map(pair-name)) #if together.len() == 1 [changes] else [change] it together though neither alone does] else [, no pair changes it that its choices alone do not]#if c2k != none [; C2 is #c2k.verdict there (#c2k.seeds_agreeing of #c2k.seeds)].
+  On #k.label, the search #if f == none [did not run on the bus-#c2-bus fault] else if is-yes(f.feasible) [finds a schedule that meets the bus-#c2-bus envelope] else [finds no schedule that meets the bus-#c2-bus envelope]#if singles == none [, single choices were not searched] else if singles.len() > 0 [, #list-of(singles.map(r => raw(r.variant))) alone #if singles.len() == 1 [changes] else [change] that] else [, no choice alone changes that]#if together == none [, pairs were not searched] else if together.len() > 0 [, #list-of(together.map(pair-name)) #if together.len() == 1 [changes] else [change] it together though neither alone does] else [, no pair changes it that its choices alone do not]#if c2k != none [; C2 is #c2k.verdict there (#c2k.seeds_agreeing of #c2k.seeds)].
 ]
 Of the #plural(training-feas.len(), "training task"), the search makes #training-ok.len() safe;
 in #pinned-all.len() of the #plural(S.training.filter(r => safe-methods.contains(r.method)).len(), "safe training"),
