@@ -459,7 +459,9 @@ critical clearing time (up to #seconds(C.sensitivity.cct_max_s)), the #name("max
 A margin is the worst margin to the envelope in pu (at or above zero: met); "--", a run that
 failed.
 
-#let has-search = sens.len() > 0 and "feasible" in sens.at(0)
+// a one-at-a-time table holds the search's columns
+#let searched(rows) = rows.len() > 0 and "feasible" in rows.at(0)
+#let has-search = searched(sens)
 #let variant-names = sens.map(r => r.variant).dedup()
 #table(
   columns: (auto, 1fr),
@@ -470,7 +472,7 @@ failed.
 
 // A case's one-at-a-time table.
 #let sens-table(rows) = {
-  let searched = rows.len() > 0 and "feasible" in rows.at(0)
+  let search = searched(rows)
   table(
     columns: (auto, auto, auto, auto, auto, auto, auto),
     stroke: 0.4pt,
@@ -478,7 +480,7 @@ failed.
     [*#name("max_shed"): margin (pu)*], [*search: feasible*], [*least MW found*],
     ..rows.map(r => ([#raw(r.variant)], [#r.bus], [#num(r.no_control_margin_pu, digits: 4)],
       [#num(r.cct_s)#if is-yes(r.cct_at_least) [ or more]], [#num(r.max_shed_margin_pu, digits: 4)],
-      [#if searched [#yes(r.feasible)] else [--]], [#if searched [#num(r.least_shed_mw, digits: 1)] else [--]])).flatten(),
+      [#if search [#yes(r.feasible)] else [--]], [#if search [#num(r.least_shed_mw, digits: 1)] else [--]])).flatten(),
   )
 }
 #sens-table(sens)
@@ -760,7 +762,7 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
       if "environment" in entry { what.push("environment: " + entry.environment.pairs().map(((k, v)) => k + " = " + str(v)).join(", ")) }
       let lambdas = method-seeds(m).map(r => r.final_lambda)
       // the claims of the safe method judged on this variant's runs (summary: methods)
-      let judged = S.at("methods", default: (:)).at(m, default: (:)).at("safe_claims", default: none)
+      let judged = S.methods.at(m).safe_claims
       S.seed_statistics.filter(r => r.controller == m).map(r => {
         let own = if judged == none { none } else { judged.find(x => x.bus == r.bus) }
         ([#name(m)], [#what.join("; ")], [#r.bus],

@@ -24,6 +24,11 @@ CLAIMS = (("C1", "standard", 4, False), ("C2", "safe", 4, True), ("C3", "standar
           ("C4", "safe", 7, True))
 
 
+def config_methods() -> list[str]:
+    """The trained methods of the project's configuration (the paper's variants table)."""
+    return load_config([ROOT / "config" / "config.yaml"])["trained_methods"]
+
+
 def summary(agree: dict[str, int], met: dict[int, int], seeds: int = 5) -> dict:
     """A summary.json: each claim's agreeing seeds of ``seeds``, each method's runs meeting
     the envelope on each evaluation fault (by bus; the configuration's faults, 0.15 s), the
@@ -61,6 +66,7 @@ def summary(agree: dict[str, int], met: dict[int, int], seeds: int = 5) -> dict:
             "generalisation": [{"controller": c, "duration_s": d, "faults": 3,
                                 "envelope_met_fraction": 0.5, "shed_mw_mean": 100.0}
                                for c in ("no_control", "ars", "sars") for d in (0.1, "all")],
+            "methods": {m: {"safe_claims": None} for m in config_methods()},
             "training": [{"method": m, "seed": s, "iterations": 2, "compute_s": 60.0,
                           "final_lambda": 1.0, "final_violation_fraction": 0.5}
                          for m in ("ars", "sars") for s in range(seeds)]}
