@@ -13,10 +13,10 @@ paper_pdf: paper/replication.pdf
 # Every file the paper reads, copied (committed with the default run's paper).
 paper_data_dir: paper/data
 # The second case the paper reads beside this one (docs/cases.md): its files in data_dir,
-# which its own run writes. Off (null) until the GridPACK case's run is committed; then
-#   paper_compare: {name: GridPACK case, data_dir: paper/data/gridpack,
-#                   configfile: config/gridpack.yaml}
-paper_compare: null
+# which its own run writes (snakemake --cores 2 --configfile config/gridpack.yaml); null: this
+# case alone.
+paper_compare: {name: GridPACK case, data_dir: paper/data/gridpack,
+                configfile: config/gridpack.yaml}
 
 case:
   # Name of the case artifact: results/<results_dir>/case/<name>.npz
