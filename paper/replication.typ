@@ -147,13 +147,13 @@ the table of @setup.
 
 == System
 
-The IEEE 39-bus system with the authors' FIDVR load centre: new load buses
+The IEEE 39-bus system with the authors' FIDVR load centre#if C.case.load_centre.buses.len() > 0 [: new load buses
 #list-of(C.case.load_centre.buses.map(b => str(b.load_bus))) fed from buses
-#list-of(C.case.load_centre.buses.map(b => str(b.bus))) through transformers, and A/C
+#list-of(C.case.load_centre.buses.map(b => str(b.bus))) through transformers,] else [, whose load buses the case's tables hold already,] and A/C
 compressor motors carrying #pct(C.case.motor_share) of the load at buses
 #list-of(C.case.motor_buses.map(str)). Load can be shed at buses
-#list-of(C.case.controlled_buses.map(str)) (behind the paper's buses
-#list-of(C.case.load_centre.buses.filter(b => C.case.controlled_buses.contains(b.load_bus)).map(b => str(b.bus)))); the observed buses are
+#list-of(C.case.controlled_buses.map(str))#if C.case.load_centre.buses.len() > 0 [ (behind the paper's buses
+#list-of(C.case.load_centre.buses.filter(b => C.case.controlled_buses.contains(b.load_bus)).map(b => str(b.bus))))]; the observed buses are
 #list-of(C.case.observed_buses.map(str)). Our power flow gives
 #num(pf.find(r => r.bus == str(first-bus)).v_pu, digits: 5) pu at bus #first-bus.
 
@@ -316,7 +316,7 @@ the load shed.
 )
 
 #for c in S.claims.filter(c => c.ours_envelope_met) [
-  In claim #c.id, #name(c.method) meets the envelope on the bus-#c.bus fault by shedding
+  In claim #c.id, at the figure seed (#S.figure_seed), #name(c.method) meets the envelope on the bus-#c.bus fault by shedding
   #num(c.figure_seed.shed_mw, digits: 1) MW of the #num(controllable, digits: 1) MW of
   controllable load (#pct(c.figure_seed.shed_mw / controllable)).
 ]
@@ -437,17 +437,19 @@ what a policy needs and the best min $f$ a lower bound of what one reaches. Besi
 #let training-ok = training-feas.filter(r => is-yes(r.feasible))
 Of the #plural(training-feas.len(), "training task"), the search makes
 #training-ok.len() safe#if training-ok.len() > 0 [ (#training-ok.map(r => "bus " + r.bus + ", " + seconds(float(r.duration_s))).join("; "))].
-While any training task cannot be made safe, every iteration of safe ARS sees a violation.
+#if training-ok.len() < training-feas.len() [While any training task cannot be made safe, every iteration of safe ARS sees a violation.]
 
 Critical clearing times of bolted faults in our simulator (bisection on whole steps); longer
-faults lose synchronism without control:
+faults lose synchronism without control. The search stops at its longest duration: a time
+given as "or more" is that bound, not a loss of synchronism.
 
+#let cct-cell(r) = if r.at("max_s", default: none) != none and float(r.cct_s) >= float(r.max_s) - 1e-9 [#num(r.cct_s) or more] else [#num(r.cct_s)]
 #table(
   columns: (auto, auto, auto),
   stroke: 0.4pt,
   [*fault bus*], [*with A/C motor models (s)*], [*motors as static loads (s)*],
-  ..cct.filter(r => is-yes(r.motors)).map(r => ([#r.bus], [#num(r.cct_s)],
-    [#num(cct.find(q => q.bus == r.bus and not is-yes(q.motors)).cct_s)])).flatten(),
+  ..cct.filter(r => is-yes(r.motors)).map(r => ([#r.bus], cct-cell(r),
+    cct-cell(cct.find(q => q.bus == r.bus and not is-yes(q.motors))))).flatten(),
 )
 
 == Sensitivity to the modelling choices
@@ -512,7 +514,7 @@ when, on the evaluation fault at bus #first-bus, the #name("max_shed") meets the
 #if first-default == none [The default was not run on this fault.] else if reaches(first-default) [
   By default it is reachable.
   #let lost = first-variants.filter(r => not reaches(r))
-  #if lost.len() == 0 [So it stays under each of the #plural(first-variants.len(), "other variant"), one at a time.] else [
+  #if lost.len() == 0 [It stays reachable under each of the #plural(first-variants.len(), "other variant"), one at a time.] else [
     #list-of(lost.map(r => raw(r.variant))) #if lost.len() == 1 [takes] else [take] it away, one at a time.]
 ] else if reachable.len() == 0 [
   By default it is not, and no other variant of the #first-variants.len() tried makes it
@@ -690,6 +692,8 @@ in pairs though neither alone, @pairs), and what a reader should conclude.
     statements].
   ] else if v == "reproduced" [the claim is reproduced on #k.label, and it tests the method.] else if meets and v == "not reproduced" [
     on #k.label the claim fails on the learning: the envelope is within reach, and the method does not reach it in most seeds.
+  ] else if v == "not reproduced" and not meets and stat != none and 2 * met-runs > int(stat.runs) [
+    on #k.label the method meets, in most seeds, the whole envelope the paper says it misses.
   ] else if v == "not reproduced" [
     on #k.label the method meets, in most seeds, some of what the paper says it misses.
   ] else [more seeds would decide it.]

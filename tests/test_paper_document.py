@@ -124,7 +124,8 @@ def paper_text(tmp_path: Path, compare: bool) -> str:
     write_case(data, {"C1": 5, "C2": 0, "C3": 5, "C4": 3}, {4: 0, 7: 1},
                feasibility("no", "yes"), sensitivity(), PAIRS)
     (data / PAPER_DATA["stability"]).write_text(
-        "bus,motors,cct_s\n4,yes,0.3\n4,no,0.4\n7,yes,0.3\n7,no,0.4\n")
+        # bus 4 without motors: the search's bound, which is no clearing time
+        "bus,motors,cct_s,max_s\n4,yes,0.3,0.5\n4,no,0.5,0.5\n7,yes,0.3,0.5\n7,no,0.4,0.5\n")
     (data / PAPER_DATA["powerflow"]).write_text("bus,v_pu\n4,0.98\n7,0.99\n")
     (data / PAPER_DATA["reach"]).write_text("bus,duration_s,envelope_met,shed_mw\n4,0.1,no,400\n")
     config = load_config([ROOT / "config" / "config.yaml"])
@@ -152,6 +153,7 @@ def paper_text(tmp_path: Path, compare: bool) -> str:
 def test_the_paper_of_one_case(tmp_path):
     text = paper_text(tmp_path, compare=False)
     assert "Pairs of modelling choices" in text and "GridPACK case" not in text
+    assert "4 0.3 0.5 or more 7 0.3 0.4 " in text  # the clearing times, the bound marked
     assert "On this case, 1 pair of choices was run" in text
     # bus 4 out of reach alone and under every single choice, reachable under the pair
     assert "swing_torque + static_zp makes it reachable though neither choice alone does" in text
