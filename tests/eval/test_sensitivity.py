@@ -165,8 +165,9 @@ def test_a_pair_row_is_both_choices_together(short, table):
     for alone in ("default", "swing_torque", "static_zp"):
         rows = table[table.variant == alone].reset_index(drop=True)
         assert (pairs[column] != rows[column]).all()
-    # the same rows from two workers
+    # the same rows from two workers, for the pairs and for the choices one at a time
     assert pairs.equals(pairs_table(short, n_jobs=2))
+    assert table.equals(sensitivity_table(short, n_jobs=2))
 
 
 def test_no_pairs_is_an_empty_table(short):

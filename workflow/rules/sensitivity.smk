@@ -21,6 +21,7 @@ rule sensitivity:
         table=SENSITIVITY,
     params:
         config=sections(*EPISODE, "faults", "sensitivity", "feasibility"),
+    threads: workflow.cores
     log:
         f"{LOGS}/sensitivity.log",
     benchmark:

@@ -8,5 +8,5 @@ from safeshed.eval.sensitivity import describe, sensitivity_to_file
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, filemode="w")
 table = sensitivity_to_file(config_from_sections(snakemake.params.config),
-                            Path(snakemake.output.table))
+                            Path(snakemake.output.table), n_jobs=snakemake.threads)
 logging.info("%s", describe(table))

@@ -153,14 +153,16 @@ def _checked_settings(config: Config) -> SensitivitySettings:
     return settings
 
 
-def sensitivity_table(config: Config) -> pd.DataFrame:
-    """One row per variant of ``config.sensitivity`` and evaluation fault, in order."""
+def sensitivity_table(config: Config, n_jobs: int = 1) -> pd.DataFrame:
+    """One row per variant of ``config.sensitivity`` and evaluation fault, in order. Each
+    variant runs alone, so the table does not depend on the number of workers."""
     import pandas as pd
+    from joblib import Parallel, delayed
 
     settings = _checked_settings(config)
-    rows = [row for name in settings.variants
-            for row in variant_rows(config, variant_of(name), settings)]
-    return pd.DataFrame(rows)
+    parts = Parallel(n_jobs=n_jobs)(delayed(variant_rows)(config, variant_of(name), settings)
+                                    for name in settings.variants)
+    return pd.DataFrame([row for part in parts for row in part])
 
 
 def pairs_table(config: Config, n_jobs: int = 1) -> pd.DataFrame:
@@ -202,11 +204,11 @@ def interacting_pairs(pairs: pd.DataFrame, single: pd.DataFrame, column: str = "
     return pairs[pairs.apply(interacts, axis=1)]
 
 
-def sensitivity_to_file(config: Config, out_csv: Path) -> pd.DataFrame:
+def sensitivity_to_file(config: Config, out_csv: Path, n_jobs: int = 1) -> pd.DataFrame:
     """The table, written atomically."""
     from safeshed.eval.evaluate import write_table
 
-    table = sensitivity_table(config)
+    table = sensitivity_table(config, n_jobs)
     write_table(table, Path(out_csv))
     return table
 
