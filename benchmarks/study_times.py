@@ -7,7 +7,8 @@ Run: python benchmarks/study_times.py --logs results/logs [--logs results/gridpa
 
 Prints three Markdown tables (docs/performance.md quotes them):
 - per stage (Snakemake rule, over every --logs folder): jobs, summed wall time, the longest
-  job, and the largest resident set of a job's main process (Snakemake's max_rss);
+  job, and the largest resident set of a job (Snakemake's max_rss, which sums the job's
+  process tree: a training's rollout workers count);
 - per case and method (over every --trainings folder): trainings, and the compute time of one
   (the sum of its iterations' times, from the rollouts per second in its log; a job adds the
   start of its workers and the compilation cache's load to it);

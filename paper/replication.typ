@@ -443,7 +443,7 @@ Critical clearing times of bolted faults in our simulator (bisection on whole st
 faults lose synchronism without control. The search stops at its longest duration: a time
 given as "or more" is that bound, not a loss of synchronism.
 
-#let cct-cell(r) = if r.at("max_s", default: none) != none and float(r.cct_s) >= float(r.max_s) - 1e-9 [#num(r.cct_s) or more] else [#num(r.cct_s)]
+#let cct-cell(r) = if float(r.cct_s) >= float(r.max_s) - 1e-9 [#num(r.cct_s) or more] else [#num(r.cct_s)]
 #table(
   columns: (auto, auto, auto),
   stroke: 0.4pt,
